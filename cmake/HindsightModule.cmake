@@ -1,0 +1,18 @@
+# hindsight_module(NAME <name> SOURCES ... DEPS ... [TESTS ...] [TEST_DEPS ...])
+# Defines the library target hindsight_<name> (alias hindsight::<name>) from
+# src/<name>/, and, when TESTS are given, the test program hindsight_<name>_test
+# registered with CTest test by test.
+function(hindsight_module)
+  cmake_parse_arguments(M "" "NAME" "SOURCES;DEPS;TESTS;TEST_DEPS" ${ARGN})
+  set(target hindsight_${M_NAME})
+  add_library(${target} STATIC ${M_SOURCES})
+  add_library(hindsight::${M_NAME} ALIAS ${target})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${target} PUBLIC ${M_DEPS})
+  if(HINDSIGHT_BUILD_TESTS AND M_TESTS)
+    add_executable(${target}_test ${M_TESTS})
+    target_link_libraries(${target}_test PRIVATE ${target} ${M_TEST_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+    target_compile_definitions(${target}_test PRIVATE HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(${target}_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;${M_NAME}")
+  endif()
+endfunction()

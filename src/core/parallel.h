@@ -1,0 +1,22 @@
+// Deterministic parallel loops: work is split by index, so results written
+// to per-index slots are identical whatever the thread count.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+
+namespace hindsight {
+
+/// Number of worker threads to use: `requested` if > 0, else the number of
+/// hardware threads (at least 1).
+int ResolveThreadCount(int requested);
+
+/// Calls `body(index, worker)` for every index in [0, count) on `threads`
+/// workers (worker in [0, threads)). Indices are handed out in increasing
+/// order; each index runs exactly once. The first exception thrown by a body
+/// stops the hand-out of new indices and is rethrown on the calling thread
+/// after every worker has finished.
+void ParallelFor(std::size_t count, int threads,
+                 const std::function<void(std::size_t index, int worker)>& body);
+
+}  // namespace hindsight

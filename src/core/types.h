@@ -1,0 +1,42 @@
+// Plain value types shared by every module.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+namespace hindsight {
+
+/// A position in the world frame, metres.
+struct Point2 {
+  double x_m = 0.0;
+  double y_m = 0.0;
+};
+
+/// A planar agent state in the world frame: centre of the agent's box (m),
+/// heading (rad, counter-clockwise from +x), speed along the heading (m/s).
+/// This is one row `[x, y, heading, speed]` of the deployment format.
+struct State {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+  double speed_mps = 0.0;
+
+  Point2 position() const { return {x_m, y_m}; }
+};
+
+/// Footprint of an agent: `length_m` along its heading, `width_m` across.
+struct BoxSize {
+  double length_m = 0.0;
+  double width_m = 0.0;
+};
+
+/// Wraps an angle to (-pi, pi].
+inline double WrapAngle(double angle_rad) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  double a = std::fmod(angle_rad, kTwoPi);  // (-2pi, 2pi)
+  if (a > std::numbers::pi) a -= kTwoPi;
+  if (a <= -std::numbers::pi) a += kTwoPi;
+  return a;
+}
+
+}  // namespace hindsight

@@ -1,0 +1,112 @@
+// The in-memory deployment log: one scene of hindsight.deployment/1
+// (DESIGN §4.1). Every module that reads logs (scoring, rendering, training)
+// sees this type; the io module turns it into JSON and SQLite and back.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/types.h"
+#include "map/road_map.h"
+
+namespace hindsight {
+
+/// The format name this model reads and writes.
+inline constexpr const char* kDeploymentFormat = "hindsight.deployment/1";
+
+/// One agent and its observed states at the simulation rate.
+struct Agent {
+  std::string id;
+  std::string type = "vehicle";  ///< "vehicle", "pedestrian", ... (free text)
+  BoxSize size;                  ///< length along the heading, width across (m)
+  bool is_ego = false;
+  /// Row r is the state at simulation step r (rows.size() may differ between
+  /// agents). A row with observed[r] == 0 was `null` in the log; its values
+  /// are zero and must not be read.
+  std::vector<State> rows;
+  std::vector<std::uint8_t> observed;
+
+  std::size_t num_rows() const { return rows.size(); }
+  /// True when the agent has an observed state at `step` (any integer).
+  bool ObservedAt(std::int64_t step) const {
+    return step >= 0 && static_cast<std::size_t>(step) < rows.size() && observed[step] != 0;
+  }
+  bool operator==(const Agent&) const = default;
+};
+
+/// The predicted futures of one human, for the executed candidate:
+/// `num_modes` modes of `horizon` positions each, with probabilities.
+struct HumanPrediction {
+  int agent = -1;  ///< index into Deployment::agents (never the ego)
+  int num_modes = 0;
+  int horizon = 0;
+  std::vector<double> probs;   ///< [num_modes]
+  std::vector<Point2> modes;   ///< [num_modes, horizon] row-major: row h is step + h + 1
+
+  const Point2& at(int mode, int h) const { return modes[static_cast<std::size_t>(mode) * horizon + h]; }
+  bool operator==(const HumanPrediction&) const = default;
+};
+
+/// One replanning step: the candidate set, the executed candidate, what the
+/// planner predicted for it.
+struct Replan {
+  std::int64_t step = 0;   ///< simulation step of the replan (row index of `states`)
+  int num_candidates = 0;  ///< K >= 1
+  int horizon = 0;         ///< H >= 1
+  /// [K, H] row-major; row h (0-based) is the planned ego state at step + h + 1.
+  std::vector<State> candidates;
+  int executed = 0;        ///< index in [0, K)
+  /// In the order of Deployment::agents; may be empty.
+  std::vector<HumanPrediction> predictions;
+  /// The executed candidate's reward under each predicted joint mode (TRFD);
+  /// nullopt when the log has none.
+  std::optional<std::vector<double>> predicted_rewards;
+
+  const State& candidate(int k, int h) const {
+    return candidates[static_cast<std::size_t>(k) * horizon + h];
+  }
+  bool operator==(const Replan&) const = default;
+};
+
+/// Name and parameters of the reward the scene is scored with.
+struct RewardSpec {
+  std::string name;
+  /// In file order; values are numbers.
+  std::vector<std::pair<std::string, double>> params;
+  bool operator==(const RewardSpec&) const = default;
+};
+
+/// One scene of a deployment.
+struct Deployment {
+  std::string scene;
+  double dt_s = 0.1;
+  std::int64_t seed = 0;
+  RoadMap map;
+  std::vector<Agent> agents;
+  RewardSpec reward;
+  std::vector<Replan> replans;
+
+  /// Index of the agent with `is_ego` (the first one; Validate ensures one).
+  int ego_index() const;
+  /// Index of the agent with this id, or -1.
+  int FindAgent(const std::string& id) const;
+  bool operator==(const Deployment&) const = default;
+};
+
+/// Checks every rule of DESIGN §4.1 that the in-memory model can break and
+/// throws InvalidInput with "<source>: scene "<id>": <field> = <value>: <rule>"
+/// for the first one broken. `source` names the file or store it came from.
+/// Valid (not errors): empty lanes, agents never observed, replans without
+/// predictions, horizons past the end of the log.
+void ValidateDeployment(const Deployment& d, const std::string& source);
+
+/// Formats a field error in the house style (used by the parsers too):
+///   "<source>: scene "<scene>": <field> = <value>: <rule>".
+std::string FieldErrorMessage(const std::string& source, const std::string& scene,
+                              const std::string& field, const std::string& value,
+                              const std::string& rule);
+
+}  // namespace hindsight
