@@ -1,1 +1,4 @@
-# placeholder: module not written yet
+hindsight_module(NAME log
+  SOURCES deployment.cc
+  DEPS hindsight::map
+  TESTS test/deployment_test.cc)

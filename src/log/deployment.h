@@ -3,6 +3,7 @@
 // sees this type; the io module turns it into JSON and SQLite and back.
 #pragma once
 
+#include <concepts>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -16,6 +17,24 @@ namespace hindsight {
 
 /// The format name this model reads and writes.
 inline constexpr const char* kDeploymentFormat = "hindsight.deployment/1";
+
+/// Exact (bitwise-value) equality of the plain value types of core/types.h,
+/// which declares no comparisons; the defaulted `operator==` of the model
+/// below needs them. A template on purpose: should core/types.h gain its own
+/// (non-template) `operator==`, that one wins overload resolution and this
+/// one is simply unused, so the two cannot collide.
+template <typename T>
+  requires std::same_as<T, Point2> || std::same_as<T, State> || std::same_as<T, BoxSize>
+constexpr bool operator==(const T& a, const T& b) {
+  if constexpr (std::same_as<T, Point2>) {
+    return a.x_m == b.x_m && a.y_m == b.y_m;
+  } else if constexpr (std::same_as<T, State>) {
+    return a.x_m == b.x_m && a.y_m == b.y_m && a.heading_rad == b.heading_rad &&
+           a.speed_mps == b.speed_mps;
+  } else {
+    return a.length_m == b.length_m && a.width_m == b.width_m;
+  }
+}
 
 /// One agent and its observed states at the simulation rate.
 struct Agent {
@@ -98,9 +117,21 @@ struct Deployment {
 
 /// Checks every rule of DESIGN §4.1 that the in-memory model can break and
 /// throws InvalidInput with "<source>: scene "<id>": <field> = <value>: <rule>"
-/// for the first one broken. `source` names the file or store it came from.
-/// Valid (not errors): empty lanes, agents never observed, replans without
-/// predictions, horizons past the end of the log.
+/// for the first one broken (field paths as in the JSON, e.g.
+/// `replans[3].executed`). `source` names the file or store it came from.
+/// Rules: non-empty scene id; dt_s > 0; lane ids unique and non-empty, >= 1
+/// finite centreline point, width_m > 0, left/right/successors name lanes of
+/// the map, speed_limit_mps > 0 when present; agent ids unique and non-empty,
+/// length_m, width_m > 0, exactly one ego, one mask entry per row, observed
+/// rows finite; reward name non-empty, params unique and finite; per replan:
+/// 0 <= step < ego rows, ego observed at step, K >= 1, H >= 1, K*H finite
+/// candidate rows, executed in [0, K), predictions for non-ego agents, unique
+/// and in agents order, each >= 1 mode of exactly H rows with one finite
+/// probability >= 0 per mode, finite predicted_rewards.
+/// Valid (not errors): empty lanes, agents never observed (or with no rows),
+/// replans without predictions or predicted_rewards, horizons past the end of
+/// the log, unobserved rows of non-ego agents. Whether `reward.name` is a
+/// registered reward is checked by the reward module, not here.
 void ValidateDeployment(const Deployment& d, const std::string& source);
 
 /// Formats a field error in the house style (used by the parsers too):

@@ -1,0 +1,212 @@
+#include "log/deployment.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <string_view>
+#include <unordered_set>
+
+#include "core/error.h"
+
+namespace hindsight {
+
+int Deployment::ego_index() const {
+  for (int i = 0; i < static_cast<int>(agents.size()); ++i)
+    if (agents[i].is_ego) return i;
+  return -1;
+}
+
+int Deployment::FindAgent(const std::string& id) const {
+  for (int i = 0; i < static_cast<int>(agents.size()); ++i)
+    if (agents[i].id == id) return i;
+  return -1;
+}
+
+std::string FieldErrorMessage(const std::string& source, const std::string& scene,
+                              const std::string& field, const std::string& value,
+                              const std::string& rule) {
+  if (scene.empty()) return fmt::format("{}: {} = {}: {}", source, field, value, rule);
+  return fmt::format("{}: scene \"{}\": {} = {}: {}", source, scene, field, value, rule);
+}
+
+namespace {
+
+// Throws the first broken rule of one scene; keeps source and scene id so the
+// checks below read as one line each.
+class Checker {
+ public:
+  Checker(const Deployment& d, const std::string& source) : d_(d), source_(source) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& value,
+                         std::string_view rule) const {
+    throw InvalidInput(FieldErrorMessage(source_, d_.scene, field, value, std::string(rule)));
+  }
+
+  void Finite(const std::string& field, double v) const {
+    if (!std::isfinite(v)) Fail(field, fmt::format("{}", v), "must be a finite number");
+  }
+  void Positive(const std::string& field, double v) const {
+    Finite(field, v);
+    if (!(v > 0.0)) Fail(field, fmt::format("{}", v), "must be > 0");
+  }
+  void FiniteState(const std::string& field, const State& s) const {
+    for (double v : {s.x_m, s.y_m, s.heading_rad, s.speed_mps})
+      if (!std::isfinite(v))
+        Fail(field, fmt::format("[{}, {}, {}, {}]", s.x_m, s.y_m, s.heading_rad, s.speed_mps),
+             "must be 4 finite numbers");
+  }
+  void FinitePoint(const std::string& field, const Point2& p) const {
+    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m))
+      Fail(field, fmt::format("[{}, {}]", p.x_m, p.y_m), "must be 2 finite numbers");
+  }
+
+  void Run() const {
+    if (d_.scene.empty()) Fail("scene", "\"\"", "must be a non-empty string");
+    Positive("dt_s", d_.dt_s);
+    CheckMap();
+    CheckAgents();
+    CheckReward();
+    for (std::size_t r = 0; r < d_.replans.size(); ++r) CheckReplan(r);
+  }
+
+ private:
+  void CheckLaneRef(const std::string& field, const std::string& id) const {
+    if (d_.map.FindLane(id) < 0) Fail(field, Quote(id), "no lane with this id in map.lanes");
+  }
+
+  static std::string Quote(const std::string& s) { return fmt::format("\"{}\"", s); }
+
+  void CheckMap() const {
+    std::unordered_set<std::string> ids;
+    for (std::size_t i = 0; i < d_.map.lanes.size(); ++i) {
+      const std::string& id = d_.map.lanes[i].id;
+      const std::string f = fmt::format("map.lanes[{}].id", i);
+      if (id.empty()) Fail(f, "\"\"", "must be a non-empty string");
+      if (!ids.insert(id).second) Fail(f, Quote(id), "duplicate lane id");
+    }
+    for (std::size_t i = 0; i < d_.map.lanes.size(); ++i) {
+      const Lane& lane = d_.map.lanes[i];
+      const std::string f = fmt::format("map.lanes[{}]", i);
+      if (lane.centerline.empty()) Fail(f + ".centerline", "[]", "must have at least 1 point");
+      for (std::size_t p = 0; p < lane.centerline.size(); ++p)
+        FinitePoint(fmt::format("{}.centerline[{}]", f, p), lane.centerline[p]);
+      Positive(f + ".width_m", lane.width_m);
+      if (lane.left) CheckLaneRef(f + ".left", *lane.left);
+      if (lane.right) CheckLaneRef(f + ".right", *lane.right);
+      for (std::size_t s = 0; s < lane.successors.size(); ++s)
+        CheckLaneRef(fmt::format("{}.successors[{}]", f, s), lane.successors[s]);
+      if (lane.speed_limit_mps) Positive(f + ".speed_limit_mps", *lane.speed_limit_mps);
+    }
+  }
+
+  void CheckAgents() const {
+    std::unordered_set<std::string> ids;
+    int num_ego = 0;
+    for (std::size_t i = 0; i < d_.agents.size(); ++i) {
+      const Agent& a = d_.agents[i];
+      const std::string f = fmt::format("agents[{}]", i);
+      if (a.id.empty()) Fail(f + ".id", "\"\"", "must be a non-empty string");
+      if (!ids.insert(a.id).second) Fail(f + ".id", Quote(a.id), "duplicate agent id");
+      Positive(f + ".length_m", a.size.length_m);
+      Positive(f + ".width_m", a.size.width_m);
+      if (a.is_ego) ++num_ego;
+      // A broken mask is a programming error of whoever built the model, but
+      // it comes from outside this module, so it is reported, not aborted on.
+      if (a.observed.size() != a.rows.size())
+        Fail("states." + a.id, fmt::format("{} rows, {} mask entries", a.rows.size(),
+                                           a.observed.size()),
+             "the observed mask must have one entry per row");
+      for (std::size_t r = 0; r < a.rows.size(); ++r)
+        if (a.observed[r]) FiniteState(fmt::format("states.{}[{}]", a.id, r), a.rows[r]);
+    }
+    if (num_ego != 1)
+      Fail("agents[].ego", fmt::format("true for {} agents", num_ego),
+           "exactly one agent must have \"ego\": true");
+  }
+
+  void CheckReward() const {
+    if (d_.reward.name.empty()) Fail("reward.name", "\"\"", "must be a non-empty string");
+    std::unordered_set<std::string> names;
+    for (const auto& [name, value] : d_.reward.params) {
+      if (!names.insert(name).second)
+        Fail("reward.params." + name, fmt::format("{}", value), "duplicate parameter");
+      Finite("reward.params." + name, value);
+    }
+  }
+
+  void CheckReplan(std::size_t r) const {
+    const Replan& rp = d_.replans[r];
+    const std::string f = fmt::format("replans[{}]", r);
+    const Agent& ego = d_.agents[d_.ego_index()];
+    if (rp.step < 0) Fail(f + ".step", fmt::format("{}", rp.step), "must be >= 0");
+    if (static_cast<std::size_t>(rp.step) >= ego.num_rows())
+      Fail(f + ".step", fmt::format("{}", rp.step),
+           fmt::format("must be < {} (the number of state rows of the ego \"{}\")",
+                       ego.num_rows(), ego.id));
+    if (!ego.ObservedAt(rp.step))
+      Fail(fmt::format("states.{}[{}]", ego.id, rp.step), "null",
+           fmt::format("the ego must be observed at every replan step ({}.step = {})", f,
+                       rp.step));
+    if (rp.num_candidates < 1)
+      Fail(f + ".candidates", fmt::format("{} candidates", rp.num_candidates),
+           "must have at least 1 candidate");
+    if (rp.horizon < 1)
+      Fail(f + ".candidates[0]", fmt::format("{} rows", rp.horizon),
+           "every candidate must have H >= 1 rows");
+    const std::size_t kh = static_cast<std::size_t>(rp.num_candidates) * rp.horizon;
+    if (rp.candidates.size() != kh)
+      Fail(f + ".candidates", fmt::format("{} rows", rp.candidates.size()),
+           fmt::format("must hold K x H = {} x {} rows", rp.num_candidates, rp.horizon));
+    for (std::size_t i = 0; i < kh; ++i)
+      FiniteState(fmt::format("{}.candidates[{}][{}]", f, i / rp.horizon, i % rp.horizon),
+                  rp.candidates[i]);
+    if (rp.executed < 0 || rp.executed >= rp.num_candidates)
+      Fail(f + ".executed", fmt::format("{}", rp.executed),
+           fmt::format("must be in [0, {}) (the number of candidates)", rp.num_candidates));
+    int previous_agent = -1;
+    for (const HumanPrediction& p : rp.predictions) {
+      if (p.agent < 0 || p.agent >= static_cast<int>(d_.agents.size()))
+        Fail(f + ".predictions", fmt::format("agent index {}", p.agent), "no such agent");
+      const Agent& a = d_.agents[p.agent];
+      const std::string pf = f + ".predictions." + a.id;
+      if (a.is_ego) Fail(pf, "{...}", "the ego has no predictions (they are for humans)");
+      if (p.agent <= previous_agent)
+        Fail(pf, "{...}", "predictions must be unique per agent and in the order of agents");
+      previous_agent = p.agent;
+      if (p.num_modes < 1)
+        Fail(pf + ".modes", fmt::format("{} modes", p.num_modes), "must have at least 1 mode");
+      if (p.horizon != rp.horizon)
+        Fail(pf + ".modes[0]", fmt::format("{} rows", p.horizon),
+             fmt::format("every mode must have H = {} rows (the candidates' horizon)",
+                         rp.horizon));
+      if (p.probs.size() != static_cast<std::size_t>(p.num_modes))
+        Fail(pf + ".probs", fmt::format("{} values", p.probs.size()),
+             fmt::format("must have one probability per mode ({} modes)", p.num_modes));
+      if (p.modes.size() != static_cast<std::size_t>(p.num_modes) * p.horizon)
+        Fail(pf + ".modes", fmt::format("{} rows", p.modes.size()),
+             fmt::format("must hold {} x {} rows", p.num_modes, p.horizon));
+      for (std::size_t m = 0; m < p.probs.size(); ++m) {
+        const std::string field = fmt::format("{}.probs[{}]", pf, m);
+        Finite(field, p.probs[m]);
+        if (p.probs[m] < 0.0) Fail(field, fmt::format("{}", p.probs[m]), "must be >= 0");
+      }
+      for (std::size_t i = 0; i < p.modes.size(); ++i)
+        FinitePoint(fmt::format("{}.modes[{}][{}]", pf, i / p.horizon, i % p.horizon),
+                    p.modes[i]);
+    }
+    if (rp.predicted_rewards)
+      for (std::size_t i = 0; i < rp.predicted_rewards->size(); ++i)
+        Finite(fmt::format("{}.predicted_rewards[{}]", f, i), (*rp.predicted_rewards)[i]);
+  }
+
+  const Deployment& d_;
+  const std::string& source_;
+};
+
+}  // namespace
+
+void ValidateDeployment(const Deployment& d, const std::string& source) {
+  Checker(d, source).Run();
+}
+
+}  // namespace hindsight
