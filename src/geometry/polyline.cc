@@ -28,13 +28,26 @@ double DistanceToPolyline(const Point2& p, std::span<const Point2> polyline) {
   return best;
 }
 
-PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m)
-    : polylines_(std::move(polylines)), cell_m_(cell_m) {
-  HINDSIGHT_CHECK(cell_m_ > 0);
+namespace {
+
+// Distance between two axis-aligned rectangles (0 when they touch).
+double RectRectDistance(double ax0, double ay0, double ax1, double ay1, double bx0, double by0,
+                        double bx1, double by1) {
+  const double dx = std::max({bx0 - ax1, 0.0, ax0 - bx1});
+  const double dy = std::max({by0 - ay1, 0.0, ay0 - by1});
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+}  // namespace
+
+PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m,
+                             double margin_m)
+    : cell_m_(cell_m) {
+  HINDSIGHT_CHECK(cell_m_ > 0 && margin_m >= 0);
   double min_x = std::numeric_limits<double>::infinity(), min_y = min_x;
   double max_x = -min_x, max_y = -min_x;
-  for (int i = 0; i < static_cast<int>(polylines_.size()); ++i) {
-    const auto& pl = polylines_[i];
+  for (int i = 0; i < static_cast<int>(polylines.size()); ++i) {
+    const auto& pl = polylines[i];
     HINDSIGHT_CHECK(!pl.empty());
     if (pl.size() == 1) segments_.push_back({pl[0], pl[0], i});
     for (std::size_t k = 0; k + 1 < pl.size(); ++k) segments_.push_back({pl[k], pl[k + 1], i});
@@ -44,33 +57,53 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
     }
   }
   if (segments_.empty()) return;
-  origin_x_ = min_x;
-  origin_y_ = min_y;
-  nx_ = static_cast<long>(std::floor((max_x - min_x) / cell_m_)) + 1;
-  ny_ = static_cast<long>(std::floor((max_y - min_y) / cell_m_)) + 1;
-  // A very spread-out map would need a huge grid: coarsen until it is modest.
-  while (nx_ * ny_ > 4'000'000) {
+  origin_x_ = min_x - margin_m;
+  origin_y_ = min_y - margin_m;
+  const double span_x = max_x - min_x + 2 * margin_m, span_y = max_y - min_y + 2 * margin_m;
+  auto cells_along = [&](double span) { return static_cast<long>(std::floor(span / cell_m_)) + 1; };
+  nx_ = cells_along(span_x);
+  ny_ = cells_along(span_y);
+  // Keep the precomputation (cells x segments) modest: coarser cells only make
+  // the per-cell lists longer, never the answer wrong.
+  while (static_cast<double>(nx_) * ny_ * segments_.size() > 2e7 && nx_ * ny_ > 1) {
     cell_m_ *= 2;
-    nx_ = static_cast<long>(std::floor((max_x - min_x) / cell_m_)) + 1;
-    ny_ = static_cast<long>(std::floor((max_y - min_y) / cell_m_)) + 1;
+    nx_ = cells_along(span_x);
+    ny_ = cells_along(span_y);
   }
-  std::vector<std::vector<int>> cells(static_cast<std::size_t>(nx_ * ny_));
-  auto cell_of = [&](double v, double origin, long n) {
-    return std::clamp(static_cast<long>(std::floor((v - origin) / cell_m_)), 0L, n - 1);
-  };
-  for (int s = 0; s < static_cast<int>(segments_.size()); ++s) {
+  const std::size_t num_segments = segments_.size();
+  std::vector<double> box(4 * num_segments);  // segment bounding boxes
+  for (std::size_t s = 0; s < num_segments; ++s) {
     const auto& seg = segments_[s];
-    const long x0 = cell_of(std::min(seg.a.x_m, seg.b.x_m), origin_x_, nx_);
-    const long x1 = cell_of(std::max(seg.a.x_m, seg.b.x_m), origin_x_, nx_);
-    const long y0 = cell_of(std::min(seg.a.y_m, seg.b.y_m), origin_y_, ny_);
-    const long y1 = cell_of(std::max(seg.a.y_m, seg.b.y_m), origin_y_, ny_);
-    for (long y = y0; y <= y1; ++y)
-      for (long x = x0; x <= x1; ++x) cells[static_cast<std::size_t>(y * nx_ + x)].push_back(s);
+    box[4 * s + 0] = std::min(seg.a.x_m, seg.b.x_m);
+    box[4 * s + 1] = std::min(seg.a.y_m, seg.b.y_m);
+    box[4 * s + 2] = std::max(seg.a.x_m, seg.b.x_m);
+    box[4 * s + 3] = std::max(seg.a.y_m, seg.b.y_m);
   }
-  cell_start_.resize(cells.size() + 1, 0);
-  for (std::size_t c = 0; c < cells.size(); ++c) cell_start_[c + 1] = cell_start_[c] + cells[c].size();
-  cell_segments_.reserve(cell_start_.back());
-  for (const auto& c : cells) cell_segments_.insert(cell_segments_.end(), c.begin(), c.end());
+  cell_start_.assign(static_cast<std::size_t>(nx_ * ny_) + 1, 0);
+  for (long cy = 0; cy < ny_; ++cy) {
+    for (long cx = 0; cx < nx_; ++cx) {
+      const double x0 = origin_x_ + cx * cell_m_, x1 = x0 + cell_m_;
+      const double y0 = origin_y_ + cy * cell_m_, y1 = y0 + cell_m_;
+      // U: for every point of the cell some segment is at most this far (the
+      // distance to a segment is convex, so its maximum over the cell is at a corner).
+      double upper = std::numeric_limits<double>::infinity();
+      for (const auto& seg : segments_) {
+        double worst = 0.0;
+        for (const Point2 corner : {Point2{x0, y0}, Point2{x1, y0}, Point2{x0, y1}, Point2{x1, y1}})
+          worst = std::max(worst, ProjectOnSegment(corner, seg.a, seg.b).distance_m);
+        upper = std::min(upper, worst);
+      }
+      // A segment whose bounding box is farther than U from the cell can be
+      // nearest to no point of it (its true distance is at least as large).
+      for (std::size_t s = 0; s < num_segments; ++s) {
+        if (RectRectDistance(x0, y0, x1, y1, box[4 * s], box[4 * s + 1], box[4 * s + 2],
+                             box[4 * s + 3]) <= upper) {
+          cell_segments_.push_back(static_cast<int>(s));
+        }
+      }
+      cell_start_[static_cast<std::size_t>(cy * nx_ + cx) + 1] = cell_segments_.size();
+    }
+  }
 }
 
 PolylineIndex::Nearest PolylineIndex::QueryBruteForce(const Point2& p) const {
@@ -87,47 +120,21 @@ PolylineIndex::Nearest PolylineIndex::QueryBruteForce(const Point2& p) const {
 
 PolylineIndex::Nearest PolylineIndex::Query(const Point2& p) const {
   if (segments_.empty()) return {};
-  // Cell of p, possibly outside the grid.
   const double fx = std::floor((p.x_m - origin_x_) / cell_m_);
   const double fy = std::floor((p.y_m - origin_y_) / cell_m_);
-  // Far outside the grid (or non-finite): the scan is as good as anything.
-  if (!(std::abs(fx) < 1e7 && std::abs(fy) < 1e7)) return QueryBruteForce(p);
-  const long cx = static_cast<long>(fx), cy = static_cast<long>(fy);
-  // Rings closer than the grid hold nothing: start at the first that touches it.
-  const long gap_x = cx < 0 ? -cx : (cx >= nx_ ? cx - (nx_ - 1) : 0);
-  const long gap_y = cy < 0 ? -cy : (cy >= ny_ ? cy - (ny_ - 1) : 0);
-  const long first_ring = std::max(gap_x, gap_y);
-  const long last_ring = std::max({cx, nx_ - 1 - cx, cy, ny_ - 1 - cy});
+  if (!(fx >= 0 && fy >= 0 && fx < static_cast<double>(nx_) && fy < static_cast<double>(ny_))) {
+    return QueryBruteForce(p);  // outside the grid (or not finite)
+  }
+  const std::size_t c = static_cast<std::size_t>(static_cast<long>(fy) * nx_ + static_cast<long>(fx));
   Nearest best{-1, std::numeric_limits<double>::infinity()};
-  auto visit_cell = [&](long x, long y) {
-    if (x < 0 || y < 0 || x >= nx_ || y >= ny_) return;
-    const std::size_t c = static_cast<std::size_t>(y * nx_ + x);
-    for (std::size_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-      const auto& seg = segments_[cell_segments_[k]];
-      const double d = ProjectOnSegment(p, seg.a, seg.b).distance_m;
-      if (d < best.distance_m || (d == best.distance_m && seg.polyline < best.index)) {
-        best = {seg.polyline, d};
-      }
-    }
-  };
-  for (long r = first_ring; r <= last_ring; ++r) {
-    // Rings 0..r-1 are done: every segment not yet seen lies wholly outside
-    // the block of cells of Chebyshev radius r - 1 around p's cell, so at
-    // least (r - 1) * cell_m from p. Stop once nothing unseen can win or tie.
-    if (best.index >= 0 && best.distance_m < static_cast<double>(r - 1) * cell_m_) break;
-    if (r == 0) {
-      visit_cell(cx, cy);
-      continue;
-    }
-    for (long x = cx - r; x <= cx + r; ++x) {
-      visit_cell(x, cy - r);
-      visit_cell(x, cy + r);
-    }
-    for (long y = cy - r + 1; y <= cy + r - 1; ++y) {
-      visit_cell(cx - r, y);
-      visit_cell(cx + r, y);
+  for (std::size_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+    const auto& seg = segments_[cell_segments_[k]];
+    const double d = ProjectOnSegment(p, seg.a, seg.b).distance_m;
+    if (d < best.distance_m || (d == best.distance_m && seg.polyline < best.index)) {
+      best = {seg.polyline, d};
     }
   }
+  HINDSIGHT_CHECK(best.index >= 0);
   return best;
 }
 

@@ -20,10 +20,15 @@ SegmentProjection ProjectOnSegment(const Point2& p, const Point2& a, const Point
 /// ends; a single point is a degenerate polyline).
 double DistanceToPolyline(const Point2& p, std::span<const Point2> polyline);
 
-/// Answers "which polyline of a fixed set is nearest to p" quickly, with a
-/// uniform grid over their segments. The answer is exact: the same index and
-/// distance as a scan over every segment, ties going to the lowest polyline
-/// index.
+/// Answers "which polyline of a fixed set is nearest to p" quickly and
+/// exactly: the same index and distance as a scan over every segment, ties
+/// going to the lowest polyline index.
+///
+/// A uniform grid covers the polylines' bounding box plus a margin; each cell
+/// keeps only the segments that can be nearest to some point of the cell
+/// (those whose bounding box lies within U of the cell, U the smallest
+/// worst-case distance from the cell to any one segment), so a query scans a
+/// handful of segments. Points outside the grid fall back to the full scan.
 class PolylineIndex {
  public:
   struct Nearest {
@@ -32,26 +37,27 @@ class PolylineIndex {
   };
 
   PolylineIndex() = default;
-  /// `cell_m` is the grid spacing; the default suits road lanes.
-  explicit PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m = 8.0);
+  /// `cell_m` is the grid spacing (m), coarsened automatically for very large
+  /// sets; `margin_m` how far beyond the polylines the grid reaches.
+  explicit PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m = 4.0,
+                         double margin_m = 20.0);
 
   Nearest Query(const Point2& p) const;
   /// Reference answer by scanning every segment (tests and oracles).
   Nearest QueryBruteForce(const Point2& p) const;
-  bool empty() const { return polylines_.empty(); }
+  bool empty() const { return segments_.empty(); }
 
  private:
   struct Segment {
     Point2 a, b;
     int polyline;
   };
-  std::vector<std::vector<Point2>> polylines_;
   std::vector<Segment> segments_;
-  double cell_m_ = 8.0;
+  double cell_m_ = 4.0;
   double origin_x_ = 0.0, origin_y_ = 0.0;
   long nx_ = 0, ny_ = 0;
-  std::vector<std::size_t> cell_start_;  // CSR: cell -> [start, end) in cell_segments_
-  std::vector<int> cell_segments_;
+  std::vector<std::size_t> cell_start_;  // CSR: cell c -> [start[c], start[c+1]) in cell_segments_
+  std::vector<int> cell_segments_;       // segment indices, ascending within a cell
 };
 
 }  // namespace hindsight

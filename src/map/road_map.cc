@@ -24,4 +24,10 @@ LaneLocator::Nearest LaneLocator::Query(const Point2& p) const {
   return {n.index, n.distance_m, widths_m_[n.index]};
 }
 
+LaneLocator::Nearest LaneLocator::QueryBruteForce(const Point2& p) const {
+  const auto n = index_.QueryBruteForce(p);
+  if (n.index < 0) return {};
+  return {n.index, n.distance_m, widths_m_[n.index]};
+}
+
 }  // namespace hindsight

@@ -46,6 +46,8 @@ class LaneLocator {
   LaneLocator() = default;
   explicit LaneLocator(const RoadMap& map);
   Nearest Query(const Point2& p) const;
+  /// The same answer by scanning every segment (the exact oracle's path).
+  Nearest QueryBruteForce(const Point2& p) const;
   bool empty() const { return index_.empty(); }
 
  private:

@@ -1,1 +1,4 @@
-# placeholder: module not written yet
+hindsight_module(NAME reward
+  SOURCES registry.cc tpp.cc
+  DEPS hindsight::map
+  TESTS test/tpp_test.cc)

@@ -41,7 +41,7 @@ TEST(PolylineIndexTest, MatchesBruteForceInsideAndFarOutsideTheGrid) {
     for (int k = 0; k < 20; ++k) pl.push_back({u(rng), u(rng)});
     lines.push_back(pl);
   }
-  PolylineIndex index(lines, 4.0);
+  PolylineIndex index(lines, 3.0);
   std::uniform_real_distribution<double> q(-400, 400);
   for (int i = 0; i < 5000; ++i) {
     const Point2 p{q(rng) * (i % 2 ? 0.1 : 1.0), q(rng) * (i % 2 ? 0.1 : 1.0)};

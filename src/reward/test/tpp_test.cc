@@ -1,0 +1,179 @@
+#include "reward/tpp.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "core/error.h"
+
+namespace hindsight {
+namespace {
+
+using ::testing::HasSubstr;
+
+double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+// A context with the ego at the origin driving +x at `speed`, H rows.
+RewardContext Context(int horizon, double speed, std::span<const AgentFuture> others,
+                      const LaneLocator* lanes = nullptr) {
+  RewardContext ctx;
+  ctx.ego_now = {0, 0, 0, speed};
+  ctx.ego_size = {4.0, 2.0};
+  ctx.dt_s = 0.1;
+  ctx.horizon = horizon;
+  ctx.others = others;
+  ctx.lanes = lanes;
+  return ctx;
+}
+
+AgentFuture StillAgent(double x, double y, int horizon) {
+  AgentFuture f;
+  f.size = {4.0, 2.0};
+  f.states.assign(horizon, State{x, y, 0, 0});
+  f.observed.assign(horizon, 1);
+  return f;
+}
+
+TEST(TppParamsTest, DefaultsAreThoseOfTheDesign) {
+  const TppParams p;
+  EXPECT_EQ(p.w_collision, 10);
+  EXPECT_EQ(p.w_lane, 1);
+  EXPECT_EQ(p.w_progress, 0.3);
+  EXPECT_EQ(p.w_control, 0.05);
+  EXPECT_EQ(p.collision_sharpness, 4);
+  EXPECT_NO_THROW(TppParams::FromList(p.ToList(), "x"));
+}
+
+TEST(TppParamsTest, OmittedParametersTakeDefaults) {
+  const auto p = TppParams::FromList({{"w_lane", 2.5}}, "f.json");
+  EXPECT_EQ(p.w_lane, 2.5);
+  EXPECT_EQ(p.w_collision, 10);
+}
+
+TEST(TppParamsTest, UnknownOrBadParameterNamesItself) {
+  try {
+    TppParams::FromList({{"w_colision", 3}}, "f.json");
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_THAT(e.what(), HasSubstr("f.json: reward.params.w_colision = 3"));
+  }
+  EXPECT_THROW(TppParams::FromList({{"collision_sharpness", -1}}, "f"), InvalidInput);
+}
+
+TEST(TppRewardTest, CollisionIsMeanKernelOverStepsWithUnobservedContributingNothing) {
+  // Other box touching the ego (gap 0: centres 4 m apart, half-lengths 2 + 2)
+  // at both steps: σ(0) = 0.5 each, collision = (0.5 + 0.5)/2.
+  const int H = 2;
+  std::vector<AgentFuture> others{StillAgent(4.0, 0.0, H)};
+  const std::vector<State> cand(H, State{0, 0, 0, 0});
+  TppReward reward(TppParams{});
+  EXPECT_DOUBLE_EQ(reward.Terms(Context(H, 0, others), cand).collision, 0.5);
+  // Unobserved at the second step: (0.5 + 0)/2, the divisor stays H.
+  others[0].observed[1] = 0;
+  EXPECT_DOUBLE_EQ(reward.Terms(Context(H, 0, others), cand).collision, 0.25);
+  // 10 m apart: gap 6 m, σ(-4·6) per step.
+  others = {StillAgent(10.0, 0.0, H)};
+  EXPECT_NEAR(reward.Terms(Context(H, 0, others), cand).collision, Sigmoid(-24), 1e-20);
+}
+
+TEST(TppRewardTest, LaneTermIsExcessOverTheFreeHalfWidth) {
+  // Lane along y = 0, 3.6 m wide, ego 2 m wide: free half-width 0.8 m.
+  RoadMap map;
+  map.lanes.push_back({"l0", {{-50, 0}, {50, 0}}, 3.6, std::nullopt, std::nullopt, {}, {}});
+  const LaneLocator lanes(map);
+  const std::vector<State> cand{{1, 1.0, 0, 0}, {2, 0.5, 0, 0}};  // excess 0.2, then 0
+  TppReward reward(TppParams{});
+  EXPECT_NEAR(reward.Terms(Context(2, 0, {}, &lanes), cand).lane, 0.1, 1e-15);
+  EXPECT_EQ(reward.Terms(Context(2, 0, {}), cand).lane, 0.0);  // no lanes, no term
+}
+
+TEST(TppRewardTest, ProgressSaturatesWithSpeedTimesHorizon) {
+  TppReward reward(TppParams{});
+  // v0 = 10, H = 2, dt = 0.1: d_sat = 2 m; 2 m travelled -> (2/π)·atan(1) = 0.5.
+  const std::vector<State> cand{{1, 0, 0, 10}, {2, 0, 0, 10}};
+  EXPECT_NEAR(reward.Terms(Context(2, 10, {}), cand).progress, 0.5, 1e-15);
+  // v0 = 1 is below the floor of 2 m/s: d_sat = 2·2·0.1 = 0.4 m, 2 m travelled.
+  EXPECT_NEAR(reward.Terms(Context(2, 1, {}), cand).progress,
+              2 / std::numbers::pi * std::atan(5.0), 1e-15);
+}
+
+TEST(TppRewardTest, ControlIsMeanSquaredAccelerationAndWrappedYawRate) {
+  TppReward reward(TppParams{});
+  // e0 = (v 10, ψ 0); e1 = (11, 0.1): a = 10, ψ̇ = 1; e2 = e1: zero. (100 + 1 + 0)/2.
+  const std::vector<State> cand{{1, 0, 0.1, 11}, {2, 0, 0.1, 11}};
+  EXPECT_NEAR(reward.Terms(Context(2, 10, {}), cand).control, 50.5, 1e-9);
+  // Heading across ±π: from π - 0.05 to -π + 0.05 is a 0.1 rad turn, 1 rad/s.
+  RewardContext ctx = Context(1, 0, {});
+  ctx.ego_now.heading_rad = std::numbers::pi - 0.05;
+  const std::vector<State> turn{{0, 0, -std::numbers::pi + 0.05, 0}};
+  EXPECT_NEAR(reward.Terms(ctx, turn).control, 1.0, 1e-9);
+}
+
+TEST(TppRewardTest, RewardCombinesTermsWithTheirWeights) {
+  const int H = 2;
+  std::vector<AgentFuture> others{StillAgent(4.0, 0.0, H)};
+  const std::vector<State> cand{{1, 0, 0, 10}, {2, 0, 0, 10}};
+  TppParams p;
+  p.w_collision = 2, p.w_lane = 0, p.w_progress = 3, p.w_control = 0.5;
+  TppReward reward(p);
+  const auto t = reward.Terms(Context(H, 10, others), cand);
+  EXPECT_DOUBLE_EQ(t.reward, -(2 * t.collision + 0.5 * t.control) + 3 * t.progress);
+  EXPECT_GT(t.collision, 0);
+}
+
+TEST(TppRewardTest, FastEvaluationMatchesExactOnRandomTraffic) {
+  std::mt19937_64 rng(1234);
+  std::uniform_real_distribution<double> u(-1, 1);
+  RoadMap map;
+  for (int l = 0; l < 3; ++l) {
+    std::vector<Point2> line;
+    for (int i = 0; i <= 40; ++i) line.push_back({i * 5.0 - 50, 3.6 * l + 2 * std::sin(i * 0.2)});
+    map.lanes.push_back({"l" + std::to_string(l), line, 3.6, {}, {}, {}, {}});
+  }
+  const LaneLocator lanes(map);
+  TppReward reward(TppParams{});
+  double worst = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const int H = 30, K = 20, M = 12;
+    std::vector<AgentFuture> others;
+    for (int j = 0; j < M; ++j) {
+      AgentFuture f;
+      f.size = {4.5, 1.9};
+      const double x0 = 40 * u(rng), y0 = 4 + 5 * u(rng), v = 8 + 4 * u(rng);
+      for (int h = 0; h < H; ++h) {
+        f.states.push_back({x0 + v * 0.1 * (h + 1), y0, 0.1 * u(rng), v});
+        f.observed.push_back(rng() % 5 != 0);
+      }
+      others.push_back(f);
+    }
+    std::vector<State> cands;
+    for (int k = 0; k < K; ++k) {
+      const double lat = 3 * u(rng), v = 10 + 3 * u(rng);
+      for (int h = 0; h < H; ++h)
+        cands.push_back({v * 0.1 * (h + 1), lat * (h + 1) / H, 0.05 * u(rng), v});
+    }
+    const RewardContext ctx = Context(H, 10, others, &lanes);
+    std::vector<double> fast(K), exact(K);
+    reward.Evaluate(ctx, cands, fast);
+    reward.EvaluateExact(ctx, cands, exact);
+    for (int k = 0; k < K; ++k) worst = std::max(worst, std::abs(fast[k] - exact[k]));
+  }
+  EXPECT_LE(worst, 1e-9);
+}
+
+TEST(RewardRegistryTest, CreatesTppAndRejectsUnknownNames) {
+  EXPECT_EQ(CreateReward("tpp", {}, "f")->name(), "tpp");
+  try {
+    CreateReward("nope", {}, "f.json");
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_THAT(e.what(), HasSubstr("reward.name = \"nope\": not a registered reward"));
+    EXPECT_THAT(e.what(), HasSubstr("tpp"));
+  }
+}
+
+}  // namespace
+}  // namespace hindsight
