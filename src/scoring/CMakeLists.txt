@@ -1,1 +1,4 @@
-# placeholder: module not written yet
+hindsight_module(NAME scoring
+  SOURCES scorer.cc
+  DEPS hindsight::log hindsight::reward hindsight::metrics
+  TESTS test/scorer_test.cc)

@@ -1,0 +1,80 @@
+// Scores deployment logs: for every replanning step, replays the candidate
+// set against what the humans really did (DESIGN §1), and reduces the
+// per-step metrics to the per-scene table (DESIGN §4.3).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "log/deployment.h"
+#include "log/scene_source.h"
+#include "metrics/score_table.h"
+
+namespace hindsight {
+
+/// Which metric families to compute.
+struct MetricSet {
+  bool grm = true;
+  bool rm = true;
+  bool ade = true;   ///< ADE and minADE_k
+  bool fde = true;   ///< FDE and minFDE_k
+  bool trfd = true;
+
+  /// Parses "grm,rm,ade,fde,trfd" (any subset, any order, "all");
+  /// throws InvalidInput naming an unknown metric.
+  static MetricSet Parse(const std::string& list);
+  std::string ToString() const;
+  bool NeedsRewards() const { return grm || rm || trfd; }
+};
+
+struct ScoreOptions {
+  MetricSet metrics;
+  double beta = 1.0;     ///< Luce-Shepard rationality of GRM, 1 / reward units (>= 0)
+  int min_k = 5;         ///< k of minADE_k / minFDE_k (>= 1)
+  double trfd_p = 0.2;   ///< TRFD quantile, 0 < p < 1
+  bool exact_reward = false;  ///< use the slow float64 reference reward (oracle)
+  bool keep_steps = false;    ///< also return the per-replan table
+  int threads = 0;            ///< worker threads; 0 = all hardware threads
+
+  /// Empty when valid, else "beta = -1: must be finite and >= 0".
+  std::string Validate() const;
+};
+
+/// The per-scene columns (metrics/score_table.h) that `metrics` produces, in
+/// table order: replans, grm_*, rm_*, ade/minade_*, fde/minfde_*, trfd_*.
+std::vector<std::string> SceneColumns(const MetricSet& metrics);
+/// The per-replan columns: grm, rm, r_exec, r_best, best, ade, minade, fde,
+/// minfde, trfd_q, trfd_flag (those the metrics need).
+std::vector<std::string> StepColumns(const MetricSet& metrics);
+
+/// The scores of one scene.
+struct SceneScores {
+  std::string scene;
+  std::vector<double> values;       ///< one per SceneColumns(), NaN = not available
+  std::vector<std::int64_t> steps;  ///< simulation step of each replan (keep_steps)
+  std::vector<double> step_values;  ///< [replans, StepColumns()] (keep_steps)
+  std::uint64_t evaluations = 0;    ///< K x H x (non-ego agents), summed over replans
+};
+
+/// Scores one scene. The reward named in the log is created from the
+/// registry. Throws InvalidInput for an unregistered reward or bad options.
+SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options);
+
+/// What ScoreScenes did.
+struct ScoreSummary {
+  std::size_t scenes = 0;
+  std::uint64_t evaluations = 0;
+  double seconds = 0.0;
+  int threads = 1;
+};
+
+/// Scores every scene of `source` on `options.threads` workers (scene-level
+/// parallelism; rows in source order, identical whatever the thread count).
+/// Fills `table` (and `steps` when options.keep_steps and steps != nullptr).
+/// `progress` may be null.
+ScoreSummary ScoreScenes(SceneSource& source, const ScoreOptions& options, ScoreTable* table,
+                         StepTable* steps, Progress* progress);
+
+}  // namespace hindsight

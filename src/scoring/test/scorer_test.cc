@@ -1,0 +1,172 @@
+#include "scoring/scorer.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "reward/tpp.h"
+
+namespace hindsight {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A 1-lane road along +x; the ego at x = 0 at 10 m/s; a human stopped at
+// x = 12 in the lane, observed for `human_rows` steps. One replan at step 0
+// with three H = 10 candidates: keep 10 m/s (runs into the human from h = 8),
+// brake at 3 m/s² (stops short), and veer off the road.
+Deployment SmallScene(int human_rows = 40) {
+  Deployment d;
+  d.scene = "small";
+  d.dt_s = 0.1;
+  d.reward = {"tpp", {}};
+  d.map.lanes.push_back({"l0", {{-10, 0}, {100, 0}}, 3.6, {}, {}, {}, {}});
+  Agent ego{"ego", "vehicle", {4.5, 1.9}, true, {}, {}};
+  for (int s = 0; s < 40; ++s) ego.rows.push_back({s * 1.0, 0, 0, 10}), ego.observed.push_back(1);
+  Agent human{"a1", "vehicle", {4.5, 1.9}, false, {}, {}};
+  for (int s = 0; s < human_rows; ++s) human.rows.push_back({12, 0, 0, 0}), human.observed.push_back(1);
+  d.agents = {ego, human};
+  Replan r;
+  r.step = 0;
+  r.num_candidates = 3;
+  r.horizon = 10;
+  for (int h = 1; h <= 10; ++h) r.candidates.push_back({1.0 * h, 0, 0, 10});       // cruise: hits
+  for (int h = 1; h <= 10; ++h) r.candidates.push_back({0.5 * h, 0, 0, 10 - 0.3 * h});  // brake
+  for (int h = 1; h <= 10; ++h) r.candidates.push_back({1.0 * h, 0.8 * h, 0, 10});  // leaves road
+  r.executed = 0;
+  HumanPrediction p{1, 2, 10, {0.7, 0.3}, {}};
+  for (int h = 1; h <= 10; ++h) p.modes.push_back({12.0 + 0.5 * h, 0});  // predicted to move off
+  for (int h = 1; h <= 10; ++h) p.modes.push_back({12.0, 0});            // stays (the truth)
+  r.predictions.push_back(p);
+  r.predicted_rewards = std::vector<double>{0.5, -100.0};
+  d.replans.push_back(r);
+  return d;
+}
+
+double Column(const SceneScores& s, const MetricSet& m, const std::string& name) {
+  const auto cols = SceneColumns(m);
+  const auto it = std::find(cols.begin(), cols.end(), name);
+  EXPECT_NE(it, cols.end()) << name;
+  return s.values[it - cols.begin()];
+}
+
+TEST(ScorerTest, ScoresAgainstTheObservedFutureNotThePrediction) {
+  const Deployment d = SmallScene();
+  ScoreOptions opt;
+  const SceneScores s = ScoreDeployment(d, opt);
+  // Independent evaluation: the observed future of a1 is its rows 1..10.
+  AgentFuture f{{4.5, 1.9}, std::vector<State>(10, State{12, 0, 0, 0}), std::vector<std::uint8_t>(10, 1)};
+  const LaneLocator lanes(d.map);
+  const RewardContext ctx{d.agents[0].rows[0], {4.5, 1.9}, 0.1, 10, std::span(&f, 1), &lanes};
+  TppReward tpp{TppParams{}};
+  std::vector<double> r(3);
+  tpp.EvaluateExact(ctx, d.replans[0].candidates, r);
+  ASSERT_GT(r[1], r[0]);  // braking beats running into the stopped car
+  const double rm = std::max({r[0], r[1], r[2]}) - r[0];
+  EXPECT_NEAR(Column(s, opt.metrics, "rm_avg"), rm, 1e-9);
+  const double z = std::exp(r[0]) + std::exp(r[1]) + std::exp(r[2]);
+  EXPECT_NEAR(Column(s, opt.metrics, "grm_avg"), (std::exp(std::max({r[0], r[1], r[2]})) - std::exp(r[0])) / z, 1e-9);
+  EXPECT_EQ(Column(s, opt.metrics, "replans"), 1);
+  // Most likely mode moves 0.5 m/step away: ADE = mean of 0.5·h over h=1..10.
+  EXPECT_NEAR(Column(s, opt.metrics, "ade_avg"), 2.75, 1e-12);
+  EXPECT_NEAR(Column(s, opt.metrics, "fde_avg"), 5.0, 1e-12);
+  EXPECT_NEAR(Column(s, opt.metrics, "minade_avg"), 0.0, 1e-12);
+  // r_exec is far below 0.5 and above -100: half the predictions are better.
+  EXPECT_NEAR(Column(s, opt.metrics, "trfd_maxq"), 0.5, 1e-12);
+  EXPECT_EQ(Column(s, opt.metrics, "trfd_flag"), 0.0);
+  EXPECT_EQ(s.evaluations, 3u * 10u * 1u);
+}
+
+TEST(ScorerTest, HorizonPastTheEndAndUnobservedHumanAreScored) {
+  // The human is observed for 3 rows only: rows 1, 2 of the horizon.
+  const Deployment d = SmallScene(3);
+  const SceneScores s = ScoreDeployment(d, ScoreOptions{});
+  EXPECT_TRUE(std::isfinite(Column(s, MetricSet{}, "grm_avg")));
+  EXPECT_NEAR(Column(s, MetricSet{}, "fde_avg"), 1.0, 1e-12);  // FDE at the last observed row h = 2
+}
+
+TEST(ScorerTest, SceneWithoutReplansHasOnlyMissingValues) {
+  Deployment d = SmallScene();
+  d.replans.clear();
+  const SceneScores s = ScoreDeployment(d, ScoreOptions{});
+  EXPECT_EQ(s.values[0], 0);
+  for (std::size_t i = 1; i < s.values.size(); ++i) EXPECT_TRUE(std::isnan(s.values[i])) << i;
+}
+
+TEST(ScorerTest, ReplanWithoutPredictionsHasRegretButNoAdeNorTrfd) {
+  Deployment d = SmallScene();
+  d.replans[0].predictions.clear();
+  d.replans[0].predicted_rewards.reset();
+  const SceneScores s = ScoreDeployment(d, ScoreOptions{});
+  EXPECT_TRUE(std::isfinite(Column(s, MetricSet{}, "grm_avg")));
+  EXPECT_TRUE(std::isnan(Column(s, MetricSet{}, "ade_avg")));
+  EXPECT_TRUE(std::isnan(Column(s, MetricSet{}, "trfd_flag")));
+}
+
+TEST(ScorerTest, SingleCandidateHasZeroRegret) {
+  Deployment d = SmallScene();
+  Replan& r = d.replans[0];
+  r.num_candidates = 1;
+  r.candidates.resize(10);
+  const SceneScores s = ScoreDeployment(d, ScoreOptions{});
+  EXPECT_EQ(Column(s, MetricSet{}, "grm_avg"), 0.0);
+  EXPECT_EQ(Column(s, MetricSet{}, "rm_wst"), 0.0);
+}
+
+TEST(ScorerTest, MetricSelectionChoosesColumns) {
+  const MetricSet m = MetricSet::Parse("grm, trfd");
+  EXPECT_EQ(SceneColumns(m), (std::vector<std::string>{"replans", "grm_avg", "grm_wst", "trfd_maxq", "trfd_flag"}));
+  EXPECT_EQ(m.ToString(), "grm,trfd");
+  try {
+    MetricSet::Parse("grm,regret");
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_THAT(e.what(), HasSubstr("\"regret\" is not a metric"));
+  }
+}
+
+TEST(ScorerTest, UnregisteredRewardIsAClearError) {
+  Deployment d = SmallScene();
+  d.reward.name = "mystery";
+  EXPECT_THROW(ScoreDeployment(d, ScoreOptions{}), InvalidInput);
+}
+
+// An in-memory source for the thread-count test.
+class VectorSource : public SceneSource {
+ public:
+  explicit VectorSource(std::vector<Deployment> scenes) : scenes_(std::move(scenes)) {}
+  std::size_t size() const override { return scenes_.size(); }
+  std::string name() const override { return "memory"; }
+  Deployment Load(std::size_t i, int) override { return scenes_[i]; }
+
+ private:
+  std::vector<Deployment> scenes_;
+};
+
+TEST(ScorerTest, ResultsAreIdenticalWhateverTheThreadCount) {
+  std::vector<Deployment> scenes;
+  for (int i = 0; i < 9; ++i) {
+    Deployment d = SmallScene(5 + 4 * i);
+    d.scene = "s" + std::to_string(i);
+    d.replans[0].executed = i % 3;
+    scenes.push_back(d);
+  }
+  VectorSource source(scenes);
+  ScoreOptions one, three;
+  one.threads = 1, three.threads = 3;
+  one.keep_steps = three.keep_steps = true;
+  ScoreTable a, b;
+  StepTable sa, sb;
+  ScoreScenes(source, one, &a, &sa, nullptr);
+  ScoreScenes(source, three, &b, &sb, nullptr);
+  EXPECT_TRUE(a == b);
+  EXPECT_EQ(a.scenes.front(), "s0");
+  EXPECT_EQ(sa.values.size(), sb.values.size());
+  for (std::size_t i = 0; i < sa.values.size(); ++i)
+    EXPECT_TRUE(sa.values[i] == sb.values[i] || (std::isnan(sa.values[i]) && std::isnan(sb.values[i])));
+}
+
+}  // namespace
+}  // namespace hindsight
