@@ -1,0 +1,483 @@
+#include "io/deployment_json.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace hindsight {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+constexpr std::size_t kMaxValueChars = 60;
+
+// A JSON value as it appears in an error message, shortened.
+std::string Brief(const Json& j) {
+  std::string s = j.dump();
+  if (s.size() > kMaxValueChars) s = s.substr(0, kMaxValueChars - 3) + "...";
+  return s;
+}
+
+// Line and column (1-based) of byte `offset` of `text`.
+std::string Position(std::string_view text, std::size_t offset) {
+  offset = std::min(offset, text.size());
+  const std::size_t line = 1 + std::count(text.begin(), text.begin() + offset, '\n');
+  const std::size_t line_start = text.rfind('\n', offset == 0 ? 0 : offset - 1);
+  const std::size_t column = line_start == std::string_view::npos || offset == 0
+                                 ? offset + 1
+                                 : offset - line_start;
+  return fmt::format("line {}, column {}", line, column);
+}
+
+// Parses JSON text; turns nlohmann's errors into one InvalidInput line.
+Json ParseJsonText(std::string_view text, const std::string& source) {
+  try {
+    return Json::parse(text.begin(), text.end());
+  } catch (const Json::parse_error& e) {
+    // e.what() is "[json.exception.parse_error.101] parse error at line L, column C: ...".
+    std::string what = e.what();
+    const std::size_t start = what.find("] ");
+    if (start != std::string::npos) what = what.substr(start + 2);
+    ThrowInvalid("{}: not valid JSON: {}", source, what);
+  } catch (const Json::out_of_range& e) {
+    // A number too large for float64 (1e999): nlohmann names the literal, not
+    // where it is; find it.
+    std::string what = e.what();
+    const std::size_t start = what.find("] ");
+    if (start != std::string::npos) what = what.substr(start + 2);
+    const std::size_t q0 = what.find('\''), q1 = what.rfind('\'');
+    std::string where;
+    if (q0 != std::string::npos && q1 > q0) {
+      const std::size_t at = text.find(what.substr(q0 + 1, q1 - q0 - 1));
+      if (at != std::string_view::npos) where = " at " + Position(text, at);
+    }
+    ThrowInvalid("{}: {}{}: numbers must be finite float64 values", source, what, where);
+  }
+}
+
+// Typed access to a parsed document; every failure is one field error.
+class Reader {
+ public:
+  explicit Reader(const std::string& source) : source_(source) {}
+
+  void set_scene(const std::string& scene) { scene_ = scene; }
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& value,
+                         const std::string& rule) const {
+    throw InvalidInput(FieldErrorMessage(source_, scene_, path, value, rule));
+  }
+
+  // obj[key], which must exist; `path` is the path of the member.
+  const Json& Required(const Json& obj, const char* key, const std::string& path) const {
+    const auto it = obj.find(key);
+    if (it == obj.end()) Fail(path, "<missing>", "required field");
+    return *it;
+  }
+  // obj[key] or nullptr when absent or null.
+  static const Json* Optional(const Json& obj, const char* key) {
+    const auto it = obj.find(key);
+    return it == obj.end() || it->is_null() ? nullptr : &*it;
+  }
+
+  const Json& Object(const Json& j, const std::string& path) const {
+    if (!j.is_object()) Fail(path, Brief(j), "must be a JSON object");
+    return j;
+  }
+  const Json& Array(const Json& j, const std::string& path) const {
+    if (!j.is_array()) Fail(path, Brief(j), "must be a JSON array");
+    return j;
+  }
+  const Json& Array(const Json& j, std::size_t size, const std::string& path,
+                    const char* what) const {
+    if (!j.is_array() || j.size() != size) Fail(path, Brief(j), what);
+    return j;
+  }
+  std::string String(const Json& j, const std::string& path) const {
+    if (!j.is_string()) Fail(path, Brief(j), "must be a string");
+    return j.get<std::string>();
+  }
+  bool Bool(const Json& j, const std::string& path) const {
+    if (!j.is_boolean()) Fail(path, Brief(j), "must be true or false");
+    return j.get<bool>();
+  }
+  double Number(const Json& j, const std::string& path) const {
+    if (!j.is_number()) Fail(path, Brief(j), "must be a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) Fail(path, Brief(j), "must be a finite number");
+    return v;
+  }
+  std::int64_t Integer(const Json& j, const std::string& path) const {
+    if (!j.is_number_integer()) Fail(path, Brief(j), "must be an integer");
+    if (j.is_number_unsigned() &&
+        j.get<std::uint64_t>() > static_cast<std::uint64_t>(
+                                     std::numeric_limits<std::int64_t>::max()))
+      Fail(path, Brief(j), "must fit in a signed 64-bit integer");
+    return j.get<std::int64_t>();
+  }
+  int Int(const Json& j, const std::string& path) const {
+    const std::int64_t v = Integer(j, path);
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      Fail(path, Brief(j), "out of range of a 32-bit integer");
+    return static_cast<int>(v);
+  }
+  State StateRow(const Json& j, const std::string& path) const {
+    Array(j, 4, path, "must be a row of 4 numbers [x, y, heading, speed]");
+    return {Number(j[0], path + "[0]"), Number(j[1], path + "[1]"), Number(j[2], path + "[2]"),
+            Number(j[3], path + "[3]")};
+  }
+  Point2 PointRow(const Json& j, const std::string& path) const {
+    Array(j, 2, path, "must be a row of 2 numbers [x, y]");
+    return {Number(j[0], path + "[0]"), Number(j[1], path + "[1]")};
+  }
+  std::vector<double> Numbers(const Json& j, const std::string& path) const {
+    Array(j, path);
+    std::vector<double> out;
+    out.reserve(j.size());
+    for (std::size_t i = 0; i < j.size(); ++i) out.push_back(Number(j[i], Index(path, i)));
+    return out;
+  }
+
+  static std::string Index(const std::string& path, std::size_t i) {
+    return fmt::format("{}[{}]", path, i);
+  }
+
+  Deployment ParseScene(const Json& doc);
+
+ private:
+  Lane ParseLane(const Json& j, const std::string& path) const;
+  Agent ParseAgent(const Json& j, const std::string& path) const;
+  Replan ParseReplan(const Json& j, const std::string& path, const Deployment& d) const;
+
+  const std::string& source_;
+  std::string scene_;
+};
+
+Lane Reader::ParseLane(const Json& j, const std::string& path) const {
+  Object(j, path);
+  Lane lane;
+  lane.id = String(Required(j, "id", path + ".id"), path + ".id");
+  const std::string cpath = path + ".centerline";
+  const Json& centerline = Array(Required(j, "centerline", cpath), cpath);
+  for (std::size_t i = 0; i < centerline.size(); ++i)
+    lane.centerline.push_back(PointRow(centerline[i], Index(cpath, i)));
+  lane.width_m = Number(Required(j, "width_m", path + ".width_m"), path + ".width_m");
+  if (const Json* left = Optional(j, "left")) lane.left = String(*left, path + ".left");
+  if (const Json* right = Optional(j, "right")) lane.right = String(*right, path + ".right");
+  if (const Json* successors = Optional(j, "successors")) {
+    const std::string spath = path + ".successors";
+    Array(*successors, spath);
+    for (std::size_t i = 0; i < successors->size(); ++i)
+      lane.successors.push_back(String((*successors)[i], Index(spath, i)));
+  }
+  if (const Json* limit = Optional(j, "speed_limit_mps"))
+    lane.speed_limit_mps = Number(*limit, path + ".speed_limit_mps");
+  return lane;
+}
+
+Agent Reader::ParseAgent(const Json& j, const std::string& path) const {
+  Object(j, path);
+  Agent a;
+  a.id = String(Required(j, "id", path + ".id"), path + ".id");
+  a.type = String(Required(j, "type", path + ".type"), path + ".type");
+  a.size.length_m = Number(Required(j, "length_m", path + ".length_m"), path + ".length_m");
+  a.size.width_m = Number(Required(j, "width_m", path + ".width_m"), path + ".width_m");
+  if (const Json* ego = Optional(j, "ego")) a.is_ego = Bool(*ego, path + ".ego");
+  return a;
+}
+
+Replan Reader::ParseReplan(const Json& j, const std::string& path, const Deployment& d) const {
+  Object(j, path);
+  Replan r;
+  r.step = Integer(Required(j, "step", path + ".step"), path + ".step");
+  const std::string cpath = path + ".candidates";
+  const Json& candidates = Array(Required(j, "candidates", cpath), cpath);
+  r.num_candidates = static_cast<int>(candidates.size());
+  r.horizon = candidates.empty() || !candidates[0].is_array()
+                  ? 0
+                  : static_cast<int>(candidates[0].size());
+  // K and H are checked here already: the predictions below are shaped by H.
+  if (r.num_candidates < 1) Fail(cpath, "0 candidates", "must have at least 1 candidate");
+  if (r.horizon < 1 && candidates[0].is_array())
+    Fail(cpath + "[0]", "0 rows", "every candidate must have H >= 1 rows");
+  r.candidates.reserve(static_cast<std::size_t>(r.num_candidates) * r.horizon);
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const std::string kpath = Index(cpath, k);
+    const Json& rows = Array(candidates[k], kpath);
+    if (rows.size() != static_cast<std::size_t>(r.horizon))
+      Fail(kpath, fmt::format("{} rows", rows.size()),
+           fmt::format("every candidate must have the same H rows (candidates[0] has {})",
+                       r.horizon));
+    for (std::size_t h = 0; h < rows.size(); ++h)
+      r.candidates.push_back(StateRow(rows[h], Index(kpath, h)));
+  }
+  r.executed = Int(Required(j, "executed", path + ".executed"), path + ".executed");
+  if (const Json* predictions = Optional(j, "predictions")) {
+    const std::string ppath = path + ".predictions";
+    Object(*predictions, ppath);
+    for (const auto& [id, pj] : predictions->items()) {
+      const std::string apath = ppath + "." + id;
+      HumanPrediction p;
+      p.agent = d.FindAgent(id);
+      if (p.agent < 0) Fail(apath, Brief(pj), "no agent with this id in agents");
+      Object(pj, apath);
+      p.probs = Numbers(Required(pj, "probs", apath + ".probs"), apath + ".probs");
+      const std::string mpath = apath + ".modes";
+      const Json& modes = Array(Required(pj, "modes", mpath), mpath);
+      p.num_modes = static_cast<int>(modes.size());
+      p.horizon = r.horizon;
+      p.modes.reserve(static_cast<std::size_t>(p.num_modes) * p.horizon);
+      for (std::size_t m = 0; m < modes.size(); ++m) {
+        const std::string rpath = Index(mpath, m);
+        const Json& rows = Array(modes[m], rpath);
+        if (rows.size() != static_cast<std::size_t>(r.horizon))
+          Fail(rpath, fmt::format("{} rows", rows.size()),
+               fmt::format("every mode must have H = {} rows (the candidates' horizon)",
+                           r.horizon));
+        for (std::size_t h = 0; h < rows.size(); ++h)
+          p.modes.push_back(PointRow(rows[h], Index(rpath, h)));
+      }
+      r.predictions.push_back(std::move(p));
+    }
+    // The model keeps predictions in agents order (the file may not).
+    std::sort(r.predictions.begin(), r.predictions.end(),
+              [](const HumanPrediction& a, const HumanPrediction& b) { return a.agent < b.agent; });
+  }
+  if (const Json* rewards = Optional(j, "predicted_rewards"))
+    r.predicted_rewards = Numbers(*rewards, path + ".predicted_rewards");
+  return r;
+}
+
+Deployment Reader::ParseScene(const Json& doc) {
+  if (!doc.is_object()) Fail("(document)", Brief(doc), "must be a JSON object");
+  const auto format = doc.find("format");
+  if (format == doc.end()) Fail("format", "<missing>", fmt::format("must be \"{}\"", kDeploymentFormat));
+  if (!format->is_string() || format->get<std::string>() != kDeploymentFormat)
+    Fail("format", Brief(*format), fmt::format("must be \"{}\"", kDeploymentFormat));
+
+  Deployment d;
+  d.scene = String(Required(doc, "scene", "scene"), "scene");
+  // Every later message names the scene (an empty id is reported by Validate).
+  set_scene(d.scene);
+  d.dt_s = Number(Required(doc, "dt_s", "dt_s"), "dt_s");
+  d.seed = Integer(Required(doc, "seed", "seed"), "seed");
+
+  const Json& map = Object(Required(doc, "map", "map"), "map");
+  const Json& lanes = Array(Required(map, "lanes", "map.lanes"), "map.lanes");
+  for (std::size_t i = 0; i < lanes.size(); ++i)
+    d.map.lanes.push_back(ParseLane(lanes[i], Index("map.lanes", i)));
+
+  const Json& agents = Array(Required(doc, "agents", "agents"), "agents");
+  for (std::size_t i = 0; i < agents.size(); ++i)
+    d.agents.push_back(ParseAgent(agents[i], Index("agents", i)));
+  // Duplicate ids must be reported before `states` is matched to agents.
+  for (std::size_t i = 1; i < d.agents.size(); ++i)
+    if (d.FindAgent(d.agents[i].id) != static_cast<int>(i))
+      Fail(Index("agents", i) + ".id", fmt::format("\"{}\"", d.agents[i].id),
+           "duplicate agent id");
+
+  const Json& states = Object(Required(doc, "states", "states"), "states");
+  for (const auto& [id, rows] : states.items()) {
+    const std::string path = "states." + id;
+    const int index = d.FindAgent(id);
+    if (index < 0) Fail(path, Brief(rows), "no agent with this id in agents");
+    Array(rows, path);
+    Agent& a = d.agents[index];
+    a.rows.reserve(rows.size());
+    a.observed.reserve(rows.size());
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const bool seen = !rows[r].is_null();
+      a.rows.push_back(seen ? StateRow(rows[r], Index(path, r)) : State{});
+      a.observed.push_back(seen ? 1 : 0);
+    }
+  }
+
+  const Json& reward = Object(Required(doc, "reward", "reward"), "reward");
+  d.reward.name = String(Required(reward, "name", "reward.name"), "reward.name");
+  if (const Json* params = Optional(reward, "params")) {
+    Object(*params, "reward.params");
+    for (const auto& [name, value] : params->items())
+      d.reward.params.emplace_back(name, Number(value, "reward.params." + name));
+  }
+
+  const Json& replans = Array(Required(doc, "replans", "replans"), "replans");
+  d.replans.reserve(replans.size());
+  for (std::size_t i = 0; i < replans.size(); ++i)
+    d.replans.push_back(ParseReplan(replans[i], Index("replans", i), d));
+  return d;
+}
+
+Deployment SceneFromJson(const Json& doc, const std::string& source) {
+  Deployment d = Reader(source).ParseScene(doc);
+  ValidateDeployment(d, source);
+  return d;
+}
+
+Json StateJson(const State& s) { return Json::array({s.x_m, s.y_m, s.heading_rad, s.speed_mps}); }
+Json PointJson(const Point2& p) { return Json::array({p.x_m, p.y_m}); }
+Json OptionalString(const std::optional<std::string>& s) { return s ? Json(*s) : Json(nullptr); }
+
+Json SceneToJson(const Deployment& d) {
+  Json doc = Json::object();
+  doc["format"] = kDeploymentFormat;
+  doc["scene"] = d.scene;
+  doc["dt_s"] = d.dt_s;
+  doc["seed"] = d.seed;
+
+  Json lanes = Json::array();
+  for (const Lane& lane : d.map.lanes) {
+    Json l = Json::object();
+    l["id"] = lane.id;
+    Json centerline = Json::array();
+    for (const Point2& p : lane.centerline) centerline.push_back(PointJson(p));
+    l["centerline"] = std::move(centerline);
+    l["width_m"] = lane.width_m;
+    l["left"] = OptionalString(lane.left);
+    l["right"] = OptionalString(lane.right);
+    l["successors"] = lane.successors;
+    if (lane.speed_limit_mps) l["speed_limit_mps"] = *lane.speed_limit_mps;
+    lanes.push_back(std::move(l));
+  }
+  doc["map"] = Json{{"lanes", std::move(lanes)}};
+
+  Json agents = Json::array();
+  Json states = Json::object();
+  for (const Agent& a : d.agents) {
+    agents.push_back(Json{{"id", a.id},
+                          {"type", a.type},
+                          {"length_m", a.size.length_m},
+                          {"width_m", a.size.width_m},
+                          {"ego", a.is_ego}});
+    Json rows = Json::array();
+    for (std::size_t r = 0; r < a.rows.size(); ++r)
+      rows.push_back(a.observed[r] ? StateJson(a.rows[r]) : Json(nullptr));
+    states[a.id] = std::move(rows);
+  }
+  doc["agents"] = std::move(agents);
+  doc["states"] = std::move(states);
+
+  Json params = Json::object();
+  for (const auto& [name, value] : d.reward.params) params[name] = value;
+  doc["reward"] = Json{{"name", d.reward.name}, {"params", std::move(params)}};
+
+  Json replans = Json::array();
+  for (const Replan& r : d.replans) {
+    Json rj = Json::object();
+    rj["step"] = r.step;
+    Json candidates = Json::array();
+    for (int k = 0; k < r.num_candidates; ++k) {
+      Json rows = Json::array();
+      for (int h = 0; h < r.horizon; ++h) rows.push_back(StateJson(r.candidate(k, h)));
+      candidates.push_back(std::move(rows));
+    }
+    rj["candidates"] = std::move(candidates);
+    rj["executed"] = r.executed;
+    if (!r.predictions.empty()) {
+      Json predictions = Json::object();
+      for (const HumanPrediction& p : r.predictions) {
+        Json modes = Json::array();
+        for (int m = 0; m < p.num_modes; ++m) {
+          Json rows = Json::array();
+          for (int h = 0; h < p.horizon; ++h) rows.push_back(PointJson(p.at(m, h)));
+          modes.push_back(std::move(rows));
+        }
+        predictions[d.agents[p.agent].id] = Json{{"probs", p.probs}, {"modes", std::move(modes)}};
+      }
+      rj["predictions"] = std::move(predictions);
+    }
+    if (r.predicted_rewards) rj["predicted_rewards"] = *r.predicted_rewards;
+    replans.push_back(std::move(rj));
+  }
+  doc["replans"] = std::move(replans);
+  return doc;
+}
+
+bool IsBlank(std::string_view line) {
+  return line.find_first_not_of(" \t\r\n") == std::string_view::npos;
+}
+
+}  // namespace
+
+Deployment ParseDeploymentJson(std::string_view text, const std::string& source) {
+  return SceneFromJson(ParseJsonText(text, source), source);
+}
+
+std::string WriteDeploymentJson(const Deployment& d, int indent) {
+  ValidateDeployment(d, "export");
+  return SceneToJson(d).dump(indent);
+}
+
+void WriteDeploymentJsonLine(const Deployment& d, std::ostream& out) {
+  out << WriteDeploymentJson(d) << '\n';
+  if (!out) ThrowIo("scene \"{}\": writing JSON Lines failed", d.scene);
+}
+
+void WriteDeploymentFile(const std::filesystem::path& path, std::span<const Deployment> scenes) {
+  const bool single = path.extension() == ".json";
+  if (single && scenes.size() != 1)
+    ThrowInvalid("{}: a .json file holds exactly one scene, got {} (use .jsonl)", path.string(),
+                 scenes.size());
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) ThrowIo("{}: cannot open for writing: {}", path.string(), std::strerror(errno));
+  for (const Deployment& d : scenes) {
+    if (single) {
+      out << WriteDeploymentJson(d) << '\n';
+    } else {
+      WriteDeploymentJsonLine(d, out);
+    }
+  }
+  out.flush();
+  if (!out) ThrowIo("{}: write failed: {}", path.string(), std::strerror(errno));
+}
+
+DeploymentFileReader::DeploymentFileReader(const std::filesystem::path& path)
+    : path_(path.string()), in_(path, std::ios::binary) {
+  if (!in_) ThrowIo("{}: cannot open: {}", path_, std::strerror(errno));
+}
+
+bool DeploymentFileReader::Next(Deployment* out) {
+  if (layout_ == Layout::kDone || layout_ == Layout::kSingleDocument) return false;
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_number_;
+    if (IsBlank(line)) continue;
+    if (layout_ == Layout::kUnknown) {
+      if (Json::accept(line)) {
+        layout_ = Layout::kJsonLines;
+      } else {
+        // One document over many lines: the rest of the file belongs to it.
+        layout_ = Layout::kSingleDocument;
+        std::ostringstream rest;
+        rest << in_.rdbuf();
+        std::string text(line_number_ - 1, '\n');  // keep line numbers of parse errors
+        text += line;
+        text += '\n';
+        text += rest.str();
+        *out = ParseDeploymentJson(text, path_);
+        return true;
+      }
+    }
+    *out = ParseDeploymentJson(line, fmt::format("{}:{}", path_, line_number_));
+    return true;
+  }
+  if (in_.bad()) ThrowIo("{}: read failed after line {}", path_, line_number_);
+  layout_ = Layout::kDone;
+  return false;
+}
+
+std::vector<Deployment> ReadDeploymentFile(const std::filesystem::path& path) {
+  DeploymentFileReader reader(path);
+  std::vector<Deployment> scenes;
+  Deployment d;
+  while (reader.Next(&d)) scenes.push_back(std::move(d));
+  return scenes;
+}
+
+}  // namespace hindsight

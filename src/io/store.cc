@@ -1,0 +1,539 @@
+#include "io/store.h"
+
+#include <fmt/format.h>
+#include <sqlite3.h>
+
+#include <array>
+#include <bit>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <system_error>
+#include <type_traits>
+
+#include "core/error.h"
+
+namespace hindsight {
+
+// Arrays go to BLOBs by memcpy: the in-memory layout must be the file layout.
+static_assert(std::endian::native == std::endian::little, "store blobs are little-endian");
+static_assert(sizeof(State) == 4 * sizeof(double) && std::is_trivially_copyable_v<State>);
+static_assert(sizeof(Point2) == 2 * sizeof(double) && std::is_trivially_copyable_v<Point2>);
+
+namespace {
+
+constexpr int kPageSizeBytes = 65536;
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE scenes (scene INTEGER PRIMARY KEY, id TEXT NOT NULL UNIQUE, dt_s REAL NOT NULL,
+                     seed INTEGER NOT NULL, reward_name TEXT NOT NULL);
+CREATE TABLE reward_params (scene INTEGER NOT NULL, idx INTEGER NOT NULL, name TEXT NOT NULL,
+                            value REAL NOT NULL, PRIMARY KEY (scene, idx));
+CREATE TABLE lanes (scene INTEGER NOT NULL, idx INTEGER NOT NULL, id TEXT NOT NULL,
+                    width_m REAL NOT NULL, left TEXT, right TEXT, successors TEXT NOT NULL,
+                    speed_limit_mps REAL, num_points INTEGER NOT NULL, centerline BLOB NOT NULL,
+                    PRIMARY KEY (scene, idx));
+CREATE TABLE agents (scene INTEGER NOT NULL, idx INTEGER NOT NULL, id TEXT NOT NULL,
+                     type TEXT NOT NULL, length_m REAL NOT NULL, width_m REAL NOT NULL,
+                     is_ego INTEGER NOT NULL, num_rows INTEGER NOT NULL, rows BLOB NOT NULL,
+                     observed BLOB NOT NULL, PRIMARY KEY (scene, idx));
+CREATE TABLE replans (scene INTEGER NOT NULL, idx INTEGER NOT NULL, step INTEGER NOT NULL,
+                      num_candidates INTEGER NOT NULL, horizon INTEGER NOT NULL,
+                      executed INTEGER NOT NULL, candidates BLOB NOT NULL,
+                      num_predicted_rewards INTEGER, predicted_rewards BLOB,
+                      PRIMARY KEY (scene, idx));
+CREATE TABLE predictions (scene INTEGER NOT NULL, replan INTEGER NOT NULL, idx INTEGER NOT NULL,
+                          agent INTEGER NOT NULL, num_modes INTEGER NOT NULL,
+                          horizon INTEGER NOT NULL, probs BLOB NOT NULL, modes BLOB NOT NULL,
+                          PRIMARY KEY (scene, replan, idx));
+)sql";
+
+constexpr const char* kChildTables[] = {"reward_params", "lanes", "agents", "replans",
+                                        "predictions"};
+
+// The statements a connection prepares (lazily) and reuses.
+enum StatementId : int {
+  kFindScene,
+  kSceneAt,
+  kCountScenes,
+  kListIds,
+  kSelectParams,
+  kSelectLanes,
+  kSelectAgents,
+  kSelectReplans,
+  kSelectPredictions,
+  kInsertScene,
+  kUpdateScene,
+  kInsertParam,
+  kInsertLane,
+  kInsertAgent,
+  kInsertReplan,
+  kInsertPrediction,
+  kNumStatements
+};
+
+constexpr std::array<const char*, kNumStatements> kSql = {
+    "SELECT scene, dt_s, seed, reward_name FROM scenes WHERE id = ?1",
+    "SELECT id FROM scenes ORDER BY scene LIMIT 1 OFFSET ?1",
+    "SELECT count(*) FROM scenes",
+    "SELECT id FROM scenes ORDER BY scene",
+    "SELECT name, value FROM reward_params WHERE scene = ?1 ORDER BY idx",
+    "SELECT id, width_m, left, right, successors, speed_limit_mps, num_points, centerline "
+    "FROM lanes WHERE scene = ?1 ORDER BY idx",
+    "SELECT id, type, length_m, width_m, is_ego, num_rows, rows, observed "
+    "FROM agents WHERE scene = ?1 ORDER BY idx",
+    "SELECT step, num_candidates, horizon, executed, candidates, num_predicted_rewards, "
+    "predicted_rewards FROM replans WHERE scene = ?1 ORDER BY idx",
+    "SELECT replan, agent, num_modes, horizon, probs, modes "
+    "FROM predictions WHERE scene = ?1 ORDER BY replan, idx",
+    "INSERT INTO scenes (id, dt_s, seed, reward_name) VALUES (?1, ?2, ?3, ?4)",
+    "UPDATE scenes SET dt_s = ?2, seed = ?3, reward_name = ?4 WHERE scene = ?1",
+    "INSERT INTO reward_params VALUES (?1, ?2, ?3, ?4)",
+    "INSERT INTO lanes VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+    "INSERT INTO agents VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+    "INSERT INTO replans VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+    "INSERT INTO predictions VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+};
+
+}  // namespace
+
+struct DeploymentStore::Impl {
+  std::string path;
+  bool read_only = false;
+  sqlite3* db = nullptr;
+  std::array<sqlite3_stmt*, kNumStatements> statements{};
+
+  ~Impl() {
+    for (sqlite3_stmt* s : statements) sqlite3_finalize(s);
+    sqlite3_close_v2(db);
+  }
+
+  // Throws the error of the last SQLite call as one line: a file that is not
+  // SQLite or is corrupt is InvalidInput (the content is bad), the rest IoError.
+  [[noreturn]] void Fail(int rc, std::string_view what) const {
+    const char* message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+    switch (rc & 0xff) {
+      case SQLITE_NOTADB:
+        ThrowInvalid("{}: not a hindsight store ({})", path, message);
+      case SQLITE_CORRUPT:
+        ThrowInvalid("{}: corrupt store ({}) while {}", path, message, what);
+      default:
+        ThrowIo("{}: SQLite error while {}: {}", path, what, message);
+    }
+  }
+
+  void Exec(const char* sql, std::string_view what) const {
+    const int rc = sqlite3_exec(db, sql, nullptr, nullptr, nullptr);
+    if (rc != SQLITE_OK) Fail(rc, what);
+  }
+
+  // A prepared statement, reset and cleared for a new use; reset again when
+  // the use ends so that no statement keeps the file locked.
+  class Use {
+   public:
+    Use(const Impl& impl, StatementId id) : impl_(impl) {
+      sqlite3_stmt*& s = const_cast<Impl&>(impl).statements[id];
+      if (s == nullptr) {
+        const int rc = sqlite3_prepare_v3(impl.db, kSql[id], -1, SQLITE_PREPARE_PERSISTENT, &s,
+                                          nullptr);
+        if (rc != SQLITE_OK) impl.Fail(rc, "preparing a statement");
+      }
+      stmt_ = s;
+    }
+    ~Use() {
+      sqlite3_reset(stmt_);
+      sqlite3_clear_bindings(stmt_);
+    }
+    Use(const Use&) = delete;
+    Use& operator=(const Use&) = delete;
+
+    void Bind(int i, std::int64_t v) { Check(sqlite3_bind_int64(stmt_, i, v)); }
+    void Bind(int i, double v) { Check(sqlite3_bind_double(stmt_, i, v)); }
+    void Bind(int i, const std::string& v) {
+      Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_STATIC));
+    }
+    void BindNull(int i) { Check(sqlite3_bind_null(stmt_, i)); }
+    template <typename T>
+    void BindArray(int i, const std::vector<T>& v) {
+      static_assert(std::is_trivially_copyable_v<T>);
+      if (v.empty()) {
+        Check(sqlite3_bind_zeroblob(stmt_, i, 0));
+      } else {
+        Check(sqlite3_bind_blob64(stmt_, i, v.data(), v.size() * sizeof(T), SQLITE_STATIC));
+      }
+    }
+
+    // Steps once; true when a row is ready.
+    bool Step() {
+      const int rc = sqlite3_step(stmt_);
+      if (rc == SQLITE_ROW) return true;
+      if (rc != SQLITE_DONE) impl_.Fail(rc, "reading or writing the store");
+      return false;
+    }
+    void Run() {
+      if (Step()) impl_.Fail(SQLITE_MISUSE, "running a statement that returned rows");
+    }
+
+    std::int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+    double Real(int col) const { return sqlite3_column_double(stmt_, col); }
+    bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
+    std::string Text(int col) const {
+      const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col));
+      return p == nullptr ? std::string() : std::string(p, sqlite3_column_bytes(stmt_, col));
+    }
+    // Copies a BLOB of `count` values of T into *out (resized); a BLOB of
+    // another size means the store is corrupt.
+    template <typename T>
+    void Array(int col, std::int64_t count, std::vector<T>* out, const std::string& what) const {
+      static_assert(std::is_trivially_copyable_v<T>);
+      const void* data = sqlite3_column_blob(stmt_, col);  // before column_bytes
+      const std::int64_t bytes = sqlite3_column_bytes(stmt_, col);
+      if (count < 0 || bytes != count * static_cast<std::int64_t>(sizeof(T)))
+        ThrowInvalid("{}: corrupt store ({}: {} bytes for {} values of {} bytes)", impl_.path,
+                     what, bytes, count, sizeof(T));
+      out->resize(static_cast<std::size_t>(count));
+      if (bytes > 0) std::memcpy(out->data(), data, static_cast<std::size_t>(bytes));
+    }
+
+   private:
+    void Check(int rc) const {
+      if (rc != SQLITE_OK) impl_.Fail(rc, "binding a value");
+    }
+    const Impl& impl_;
+    sqlite3_stmt* stmt_ = nullptr;
+  };
+
+  // BEGIN ... COMMIT, rolled back when left by an exception.
+  class Transaction {
+   public:
+    Transaction(const Impl& impl, const char* begin) : impl_(impl) { impl.Exec(begin, "beginning a transaction"); }
+    ~Transaction() {
+      if (!done_) sqlite3_exec(impl_.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    }
+    void Commit() {
+      impl_.Exec("COMMIT", "committing");
+      done_ = true;
+    }
+
+   private:
+    const Impl& impl_;
+    bool done_ = false;
+  };
+
+  void CheckIsStore() const;
+  std::optional<std::int64_t> FindScene(const std::string& id, Deployment* header) const;
+  Deployment ReadScene(const std::string& id) const;
+  void WriteScene(const Deployment& d, std::int64_t scene) const;
+};
+
+void DeploymentStore::Impl::CheckIsStore() const {
+  sqlite3_stmt* s = nullptr;
+  int rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'format'", -1, &s, nullptr);
+  if (rc != SQLITE_OK) {
+    if ((rc & 0xff) == SQLITE_ERROR) ThrowInvalid("{}: not a hindsight store (no meta table)", path);
+    Fail(rc, "reading the meta table");
+  }
+  rc = sqlite3_step(s);
+  std::string format;
+  if (rc == SQLITE_ROW) format = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+  sqlite3_finalize(s);
+  if (rc != SQLITE_ROW && rc != SQLITE_DONE) Fail(rc, "reading the meta table");
+  if (rc == SQLITE_DONE) ThrowInvalid("{}: not a hindsight store (no 'format' row in meta)", path);
+  if (format != kStoreFormat)
+    ThrowInvalid("{}: not a hindsight store (format = '{}', expected '{}')", path, format,
+                 kStoreFormat);
+
+  // A truncated file: the header promises more pages than the file holds.
+  std::int64_t page_count = 0, page_size = 0;
+  for (auto [pragma, out] : {std::pair{"PRAGMA page_count", &page_count},
+                             std::pair{"PRAGMA page_size", &page_size}}) {
+    rc = sqlite3_prepare_v2(db, pragma, -1, &s, nullptr);
+    if (rc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) *out = sqlite3_column_int64(s, 0);
+    sqlite3_finalize(s);
+  }
+  std::error_code ec;
+  const auto file_bytes = std::filesystem::file_size(path, ec);
+  if (!ec && static_cast<std::int64_t>(file_bytes) < page_count * page_size)
+    ThrowInvalid("{}: corrupt store (truncated: {} bytes, the header says {} pages of {} bytes)",
+                 path, file_bytes, page_count, page_size);
+}
+
+std::optional<std::int64_t> DeploymentStore::Impl::FindScene(const std::string& id,
+                                                              Deployment* header) const {
+  Use q(*this, kFindScene);
+  q.Bind(1, id);
+  if (!q.Step()) return std::nullopt;
+  if (header != nullptr) {
+    header->scene = id;
+    header->dt_s = q.Real(1);
+    header->seed = q.Int(2);
+    header->reward.name = q.Text(3);
+  }
+  return q.Int(0);
+}
+
+Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
+  Transaction read(*this, "BEGIN");  // one consistent snapshot of the scene
+  Deployment d;
+  const auto scene = FindScene(id, &d);
+  if (!scene) ThrowInvalid("{}: no scene \"{}\" in the store", path, id);
+  const std::string what = fmt::format("scene \"{}\"", id);
+  {
+    Use q(*this, kSelectParams);
+    q.Bind(1, *scene);
+    while (q.Step()) d.reward.params.emplace_back(q.Text(0), q.Real(1));
+  }
+  {
+    Use q(*this, kSelectLanes);
+    q.Bind(1, *scene);
+    while (q.Step()) {
+      Lane& lane = d.map.lanes.emplace_back();
+      lane.id = q.Text(0);
+      lane.width_m = q.Real(1);
+      if (!q.IsNull(2)) lane.left = q.Text(2);
+      if (!q.IsNull(3)) lane.right = q.Text(3);
+      const auto successors = nlohmann::json::parse(q.Text(4), nullptr, /*allow_exceptions=*/false);
+      if (!successors.is_array())
+        ThrowInvalid("{}: corrupt store ({} lane \"{}\": successors)", path, what, lane.id);
+      for (const auto& s : successors) lane.successors.push_back(s.get<std::string>());
+      if (!q.IsNull(5)) lane.speed_limit_mps = q.Real(5);
+      q.Array(7, q.Int(6), &lane.centerline, what + " lane centerline");
+    }
+  }
+  {
+    Use q(*this, kSelectAgents);
+    q.Bind(1, *scene);
+    while (q.Step()) {
+      Agent& a = d.agents.emplace_back();
+      a.id = q.Text(0);
+      a.type = q.Text(1);
+      a.size = {q.Real(2), q.Real(3)};
+      a.is_ego = q.Int(4) != 0;
+      q.Array(6, q.Int(5), &a.rows, what + " agent rows");
+      q.Array(7, q.Int(5), &a.observed, what + " agent mask");
+    }
+  }
+  {
+    Use q(*this, kSelectReplans);
+    q.Bind(1, *scene);
+    while (q.Step()) {
+      Replan& r = d.replans.emplace_back();
+      r.step = q.Int(0);
+      r.num_candidates = static_cast<int>(q.Int(1));
+      r.horizon = static_cast<int>(q.Int(2));
+      r.executed = static_cast<int>(q.Int(3));
+      q.Array(4, std::int64_t{r.num_candidates} * r.horizon, &r.candidates,
+              what + " candidates");
+      if (!q.IsNull(5)) q.Array(6, q.Int(5), &r.predicted_rewards.emplace(), what + " rewards");
+    }
+  }
+  {
+    Use q(*this, kSelectPredictions);
+    q.Bind(1, *scene);
+    while (q.Step()) {
+      const std::int64_t replan = q.Int(0);
+      if (replan < 0 || replan >= static_cast<std::int64_t>(d.replans.size()))
+        ThrowInvalid("{}: corrupt store ({}: prediction for replan {})", path, what, replan);
+      HumanPrediction& p = d.replans[replan].predictions.emplace_back();
+      p.agent = static_cast<int>(q.Int(1));
+      p.num_modes = static_cast<int>(q.Int(2));
+      p.horizon = static_cast<int>(q.Int(3));
+      q.Array(4, p.num_modes, &p.probs, what + " probs");
+      q.Array(5, std::int64_t{p.num_modes} * p.horizon, &p.modes, what + " modes");
+    }
+  }
+  read.Commit();
+  ValidateDeployment(d, path);
+  return d;
+}
+
+void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) const {
+  for (std::size_t i = 0; i < d.reward.params.size(); ++i) {
+    Use q(*this, kInsertParam);
+    q.Bind(1, scene);
+    q.Bind(2, static_cast<std::int64_t>(i));
+    q.Bind(3, d.reward.params[i].first);
+    q.Bind(4, d.reward.params[i].second);
+    q.Run();
+  }
+  for (std::size_t i = 0; i < d.map.lanes.size(); ++i) {
+    const Lane& lane = d.map.lanes[i];
+    const std::string successors = nlohmann::json(lane.successors).dump();
+    Use q(*this, kInsertLane);
+    q.Bind(1, scene);
+    q.Bind(2, static_cast<std::int64_t>(i));
+    q.Bind(3, lane.id);
+    q.Bind(4, lane.width_m);
+    lane.left ? q.Bind(5, *lane.left) : q.BindNull(5);
+    lane.right ? q.Bind(6, *lane.right) : q.BindNull(6);
+    q.Bind(7, successors);
+    lane.speed_limit_mps ? q.Bind(8, *lane.speed_limit_mps) : q.BindNull(8);
+    q.Bind(9, static_cast<std::int64_t>(lane.centerline.size()));
+    q.BindArray(10, lane.centerline);
+    q.Run();
+  }
+  for (std::size_t i = 0; i < d.agents.size(); ++i) {
+    const Agent& a = d.agents[i];
+    Use q(*this, kInsertAgent);
+    q.Bind(1, scene);
+    q.Bind(2, static_cast<std::int64_t>(i));
+    q.Bind(3, a.id);
+    q.Bind(4, a.type);
+    q.Bind(5, a.size.length_m);
+    q.Bind(6, a.size.width_m);
+    q.Bind(7, std::int64_t{a.is_ego ? 1 : 0});
+    q.Bind(8, static_cast<std::int64_t>(a.rows.size()));
+    q.BindArray(9, a.rows);
+    q.BindArray(10, a.observed);
+    q.Run();
+  }
+  for (std::size_t i = 0; i < d.replans.size(); ++i) {
+    const Replan& r = d.replans[i];
+    {
+      Use q(*this, kInsertReplan);
+      q.Bind(1, scene);
+      q.Bind(2, static_cast<std::int64_t>(i));
+      q.Bind(3, r.step);
+      q.Bind(4, std::int64_t{r.num_candidates});
+      q.Bind(5, std::int64_t{r.horizon});
+      q.Bind(6, std::int64_t{r.executed});
+      q.BindArray(7, r.candidates);
+      if (r.predicted_rewards) {
+        q.Bind(8, static_cast<std::int64_t>(r.predicted_rewards->size()));
+        q.BindArray(9, *r.predicted_rewards);
+      } else {
+        q.BindNull(8);
+        q.BindNull(9);
+      }
+      q.Run();
+    }
+    for (std::size_t j = 0; j < r.predictions.size(); ++j) {
+      const HumanPrediction& p = r.predictions[j];
+      Use q(*this, kInsertPrediction);
+      q.Bind(1, scene);
+      q.Bind(2, static_cast<std::int64_t>(i));
+      q.Bind(3, static_cast<std::int64_t>(j));
+      q.Bind(4, std::int64_t{p.agent});
+      q.Bind(5, std::int64_t{p.num_modes});
+      q.Bind(6, std::int64_t{p.horizon});
+      q.BindArray(7, p.probs);
+      q.BindArray(8, p.modes);
+      q.Run();
+    }
+  }
+}
+
+DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mode) {
+  auto impl = std::make_unique<Impl>();
+  impl->path = path.string();
+  impl->read_only = mode == Mode::kReadOnly;
+  std::error_code ec;
+  if (mode != Mode::kCreate && !std::filesystem::exists(path, ec))
+    ThrowIo("{}: no such store file", impl->path);
+  if (std::filesystem::is_directory(path, ec))
+    ThrowIo("{}: is a directory, not a store file", impl->path);
+  int flags = SQLITE_OPEN_NOMUTEX;
+  flags |= impl->read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
+  if (mode == Mode::kCreate) flags |= SQLITE_OPEN_CREATE;
+  const int rc = sqlite3_open_v2(impl->path.c_str(), &impl->db, flags, nullptr);
+  if (rc != SQLITE_OK) impl->Fail(rc, "opening");
+  sqlite3_extended_result_codes(impl->db, 1);
+  sqlite3_busy_timeout(impl->db, 10000);  // wait for another connection's write
+
+  if (mode == Mode::kCreate) {
+    sqlite3_stmt* s = nullptr;
+    std::int64_t num_objects = -1;
+    const int prc = sqlite3_prepare_v2(impl->db, "SELECT count(*) FROM sqlite_master", -1, &s, nullptr);
+    if (prc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) num_objects = sqlite3_column_int64(s, 0);
+    sqlite3_finalize(s);
+    if (prc != SQLITE_OK) impl->Fail(prc, "opening");
+    if (num_objects == 0) {
+      // page_size must be set before the first table exists.
+      impl->Exec(fmt::format("PRAGMA page_size = {}", kPageSizeBytes).c_str(), "creating");
+      impl->Exec("PRAGMA journal_mode = DELETE", "creating");
+      Impl::Transaction create(*impl, "BEGIN IMMEDIATE");
+      impl->Exec(kSchema, "creating the schema");
+      impl->Exec(fmt::format("INSERT INTO meta VALUES ('format', '{}'), "
+                             "('deployment_format', '{}')",
+                             kStoreFormat, kDeploymentFormat)
+                     .c_str(),
+                 "creating the schema");
+      create.Commit();
+    }
+  }
+  impl->CheckIsStore();
+  if (!impl->read_only) impl->Exec("PRAGMA synchronous = NORMAL", "opening");
+  return DeploymentStore(std::move(impl));
+}
+
+DeploymentStore::DeploymentStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+DeploymentStore::DeploymentStore(DeploymentStore&&) noexcept = default;
+DeploymentStore& DeploymentStore::operator=(DeploymentStore&&) noexcept = default;
+DeploymentStore::~DeploymentStore() = default;
+
+const std::string& DeploymentStore::path() const { return impl_->path; }
+
+std::size_t DeploymentStore::NumScenes() const {
+  Impl::Use q(*impl_, kCountScenes);
+  return q.Step() ? static_cast<std::size_t>(q.Int(0)) : 0;
+}
+
+std::vector<std::string> DeploymentStore::SceneIds() const {
+  Impl::Use q(*impl_, kListIds);
+  std::vector<std::string> ids;
+  while (q.Step()) ids.push_back(q.Text(0));
+  return ids;
+}
+
+bool DeploymentStore::HasScene(const std::string& id) const {
+  return impl_->FindScene(id, nullptr).has_value();
+}
+
+void DeploymentStore::PutScene(const Deployment& d, bool replace) {
+  if (impl_->read_only)
+    ThrowIo("{}: cannot store scene \"{}\": the store is open read-only", impl_->path, d.scene);
+  ValidateDeployment(d, impl_->path);
+  Impl::Transaction write(*impl_, "BEGIN IMMEDIATE");
+  std::optional<std::int64_t> scene = impl_->FindScene(d.scene, nullptr);
+  if (scene && !replace)
+    ThrowInvalid("{}: scene \"{}\" is already stored (put it with replace to overwrite)",
+                 impl_->path, d.scene);
+  if (scene) {
+    for (const char* table : kChildTables)
+      impl_->Exec(fmt::format("DELETE FROM {} WHERE scene = {}", table, *scene).c_str(),
+                  "replacing a scene");
+    Impl::Use q(*impl_, kUpdateScene);
+    q.Bind(1, *scene);
+    q.Bind(2, d.dt_s);
+    q.Bind(3, d.seed);
+    q.Bind(4, d.reward.name);
+    q.Run();
+  } else {
+    Impl::Use q(*impl_, kInsertScene);
+    q.Bind(1, d.scene);
+    q.Bind(2, d.dt_s);
+    q.Bind(3, d.seed);
+    q.Bind(4, d.reward.name);
+    q.Run();
+    scene = sqlite3_last_insert_rowid(impl_->db);
+  }
+  impl_->WriteScene(d, *scene);
+  write.Commit();
+}
+
+Deployment DeploymentStore::GetScene(const std::string& id) const { return impl_->ReadScene(id); }
+
+Deployment DeploymentStore::GetSceneAt(std::size_t ordinal) const {
+  std::string id;
+  {
+    Impl::Use q(*impl_, kSceneAt);
+    q.Bind(1, static_cast<std::int64_t>(ordinal));
+    if (!q.Step())
+      ThrowInvalid("{}: no scene at ordinal {} (the store holds {})", impl_->path, ordinal,
+                   NumScenes());
+    id = q.Text(0);
+  }
+  return impl_->ReadScene(id);
+}
+
+}  // namespace hindsight

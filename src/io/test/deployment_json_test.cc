@@ -1,0 +1,351 @@
+#include "io/deployment_json.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "log/test/small_deployment.h"
+
+namespace hindsight {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::SmallDeployment;
+using Json = nlohmann::ordered_json;
+
+std::string ParseError(std::string_view text, const std::string& source = "demo.json") {
+  try {
+    ParseDeploymentJson(text, source);
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::filesystem::path TempPath(const std::string& name) {
+  return std::filesystem::temp_directory_path() /
+         (std::to_string(::getpid()) + "-" + name);
+}
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+TEST(DeploymentJsonTest, RoundTripIsByteIdentical) {
+  const Deployment d = SmallDeployment();
+  const std::string text = WriteDeploymentJson(d);
+  const Deployment back = ParseDeploymentJson(text, "mem");
+  EXPECT_EQ(back, d);
+  EXPECT_EQ(WriteDeploymentJson(back), text);
+}
+
+TEST(DeploymentJsonTest, WritesKeysInDesignOrder) {
+  const Json doc = Json::parse(WriteDeploymentJson(SmallDeployment()));
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : doc.items()) keys.push_back(k);
+  EXPECT_THAT(keys, ::testing::ElementsAre("format", "scene", "dt_s", "seed", "map", "agents",
+                                           "states", "reward", "replans"));
+  const Json& lane1 = doc["map"]["lanes"][1];
+  EXPECT_TRUE(lane1["left"].is_null());
+  EXPECT_TRUE(lane1["successors"].is_array());
+  EXPECT_FALSE(lane1.contains("speed_limit_mps"));
+  EXPECT_TRUE(doc["states"]["a2"][3].is_null());
+  EXPECT_FALSE(doc["replans"][1].contains("predicted_rewards"));
+}
+
+TEST(DeploymentJsonTest, PrettyPrintedParsesToTheSameScene) {
+  const Deployment d = SmallDeployment();
+  EXPECT_EQ(ParseDeploymentJson(WriteDeploymentJson(d, 2), "mem"), d);
+}
+
+TEST(DeploymentJsonTest, KeepsRewardParamsInFileOrderAndIgnoresUnknownKeys) {
+  Json doc = Json::parse(WriteDeploymentJson(SmallDeployment()));
+  doc["reward"]["params"] = Json{{"w_progress", 0.5}, {"w_collision", 3}};
+  doc["robot_firmware"] = "v1.2";          // unknown keys are ignored
+  doc["agents"][1]["color"] = "red";
+  const Deployment d = ParseDeploymentJson(doc.dump(), "mem");
+  ASSERT_EQ(d.reward.params.size(), 2u);
+  EXPECT_EQ(d.reward.params[0].first, "w_progress");
+  EXPECT_EQ(d.reward.params[1].second, 3.0);
+}
+
+TEST(DeploymentJsonTest, AcceptsOptionalAndDegenerateParts) {
+  Json doc = Json::parse(WriteDeploymentJson(SmallDeployment()));
+  doc["map"]["lanes"] = Json::array();
+  doc["states"].erase("a1");                 // missing from states: zero rows
+  doc["states"]["a2"] = Json::array();       // no rows at all
+  doc["replans"][0].erase("predictions");
+  doc["replans"][0].erase("predicted_rewards");
+  doc["replans"][1]["predictions"] = nullptr;  // null = absent
+  doc["replans"][1]["step"] = 19;            // horizon past the end of the log
+  doc["agents"][1].erase("ego");             // ego defaults to false
+  doc["reward"].erase("params");
+  const Deployment d = ParseDeploymentJson(doc.dump(), "mem");
+  EXPECT_EQ(d.agents[1].num_rows(), 0u);
+  EXPECT_TRUE(d.replans[0].predictions.empty());
+  EXPECT_FALSE(d.replans[0].predicted_rewards.has_value());
+  EXPECT_EQ(ParseDeploymentJson(WriteDeploymentJson(d), "mem"), d);
+}
+
+TEST(DeploymentJsonTest, SortsPredictionsIntoAgentsOrder) {
+  Deployment d = SmallDeployment();
+  HumanPrediction p = d.replans[0].predictions[0];
+  p.agent = 2;
+  d.replans[0].predictions.push_back(p);
+  Json doc = Json::parse(WriteDeploymentJson(d));
+  Json& preds = doc["replans"][0]["predictions"];
+  Json reversed = Json::object();
+  reversed["a2"] = preds["a2"];
+  reversed["a1"] = preds["a1"];
+  preds = reversed;
+  EXPECT_EQ(ParseDeploymentJson(doc.dump(), "mem"), d);
+}
+
+struct BadJsonCase {
+  const char* name;
+  std::function<void(Json&)> mutate;
+  std::vector<const char*> expected;
+};
+
+class ParseDeploymentJsonRejects : public ::testing::TestWithParam<BadJsonCase> {};
+
+TEST_P(ParseDeploymentJsonRejects, WithOneClearLine) {
+  Json doc = Json::parse(WriteDeploymentJson(SmallDeployment("truck-0007")));
+  GetParam().mutate(doc);
+  const std::string message = ParseError(doc.dump());
+  ASSERT_NE(message, "") << "accepted";
+  for (const char* s : GetParam().expected) EXPECT_THAT(message, HasSubstr(s));
+  EXPECT_EQ(message.find('\n'), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Rules, ParseDeploymentJsonRejects,
+    ::testing::Values(
+        BadJsonCase{"WrongFormat", [](Json& j) { j["format"] = "hindsight.deployment/2"; },
+                    {"demo.json: format = \"hindsight.deployment/2\": must be "
+                     "\"hindsight.deployment/1\""}},
+        BadJsonCase{"MissingFormat", [](Json& j) { j.erase("format"); },
+                    {"demo.json: format = <missing>"}},
+        BadJsonCase{"NotAnObject", [](Json& j) { j = Json::array({1, 2}); },
+                    {"demo.json: (document) = [1,2]: must be a JSON object"}},
+        BadJsonCase{"MissingScene", [](Json& j) { j.erase("scene"); },
+                    {"demo.json: scene = <missing>: required field"}},
+        BadJsonCase{"MissingDt", [](Json& j) { j.erase("dt_s"); },
+                    {"demo.json: scene \"truck-0007\": dt_s = <missing>: required field"}},
+        BadJsonCase{"MissingSeed", [](Json& j) { j.erase("seed"); }, {"seed = <missing>"}},
+        BadJsonCase{"MissingMap", [](Json& j) { j.erase("map"); }, {"map = <missing>"}},
+        BadJsonCase{"MissingLanes", [](Json& j) { j["map"].erase("lanes"); },
+                    {"map.lanes = <missing>"}},
+        BadJsonCase{"MissingAgents", [](Json& j) { j.erase("agents"); }, {"agents = <missing>"}},
+        BadJsonCase{"MissingStates", [](Json& j) { j.erase("states"); }, {"states = <missing>"}},
+        BadJsonCase{"MissingReward", [](Json& j) { j.erase("reward"); }, {"reward = <missing>"}},
+        BadJsonCase{"MissingRewardName", [](Json& j) { j["reward"].erase("name"); },
+                    {"reward.name = <missing>"}},
+        BadJsonCase{"MissingReplans", [](Json& j) { j.erase("replans"); },
+                    {"replans = <missing>"}},
+        BadJsonCase{"MissingAgentWidth", [](Json& j) { j["agents"][1].erase("width_m"); },
+                    {"agents[1].width_m = <missing>"}},
+        BadJsonCase{"MissingAgentType", [](Json& j) { j["agents"][2].erase("type"); },
+                    {"agents[2].type = <missing>"}},
+        BadJsonCase{"MissingLaneCenterline", [](Json& j) { j["map"]["lanes"][0].erase("centerline"); },
+                    {"map.lanes[0].centerline = <missing>"}},
+        BadJsonCase{"MissingExecuted", [](Json& j) { j["replans"][1].erase("executed"); },
+                    {"replans[1].executed = <missing>"}},
+        BadJsonCase{"MissingCandidates", [](Json& j) { j["replans"][0].erase("candidates"); },
+                    {"replans[0].candidates = <missing>"}},
+        BadJsonCase{"MissingProbs", [](Json& j) { j["replans"][0]["predictions"]["a1"].erase("probs"); },
+                    {"replans[0].predictions.a1.probs = <missing>"}},
+        BadJsonCase{"StringForNumber", [](Json& j) { j["dt_s"] = "0.1"; },
+                    {"dt_s = \"0.1\": must be a number"}},
+        BadJsonCase{"StringInStateRow", [](Json& j) { j["states"]["a1"][2][1] = "north"; },
+                    {"states.a1[2][1] = \"north\": must be a number"}},
+        BadJsonCase{"FractionalSeed", [](Json& j) { j["seed"] = 7.5; },
+                    {"seed = 7.5: must be an integer"}},
+        BadJsonCase{"FloatSeed", [](Json& j) { j["seed"] = 7.0; },
+                    {"seed = 7.0: must be an integer"}},
+        BadJsonCase{"FractionalStep", [](Json& j) { j["replans"][0]["step"] = 2.5; },
+                    {"replans[0].step = 2.5: must be an integer"}},
+        BadJsonCase{"BoolEgoIsString", [](Json& j) { j["agents"][0]["ego"] = "yes"; },
+                    {"agents[0].ego = \"yes\": must be true or false"}},
+        BadJsonCase{"ShortStateRow", [](Json& j) { j["states"]["ego"][4] = Json::array({1, 2, 3}); },
+                    {"states.ego[4] = [1,2,3]: must be a row of 4 numbers"}},
+        BadJsonCase{"LongStateRow",
+                    [](Json& j) { j["states"]["a1"][0] = Json::array({1, 2, 3, 4, 5}); },
+                    {"states.a1[0] = [1,2,3,4,5]: must be a row of 4 numbers"}},
+        BadJsonCase{"RaggedCandidates", [](Json& j) { j["replans"][1]["candidates"][2].erase(4); },
+                    {"replans[1].candidates[2] = 4 rows", "candidates[0] has 5"}},
+        BadJsonCase{"CandidateRowOf3",
+                    [](Json& j) { j["replans"][0]["candidates"][1][0] = Json::array({1, 2, 3}); },
+                    {"replans[0].candidates[1][0] = [1,2,3]: must be a row of 4 numbers"}},
+        BadJsonCase{"EmptyCandidateRows",
+                    [](Json& j) {
+                      for (auto& c : j["replans"][0]["candidates"]) c = Json::array();
+                    },
+                    {"replans[0].candidates[0] = 0 rows", "H >= 1"}},
+        BadJsonCase{"NoCandidates", [](Json& j) { j["replans"][0]["candidates"] = Json::array(); },
+                    {"replans[0].candidates = 0 candidates: must have at least 1 candidate"}},
+        BadJsonCase{"ModeRowsNotH",
+                    [](Json& j) { j["replans"][0]["predictions"]["a1"]["modes"][1].erase(0); },
+                    {"replans[0].predictions.a1.modes[1] = 4 rows", "H = 5"}},
+        BadJsonCase{"ModeRowOf3",
+                    [](Json& j) {
+                      j["replans"][0]["predictions"]["a1"]["modes"][0][2] = Json::array({1, 2, 3});
+                    },
+                    {"replans[0].predictions.a1.modes[0][2] = [1,2,3]: must be a row of 2 numbers"}},
+        BadJsonCase{"ProbsCountNotModes",
+                    [](Json& j) { j["replans"][1]["predictions"]["a1"]["probs"].push_back(0.1); },
+                    {"replans[1].predictions.a1.probs = 3 values", "one probability per mode"}},
+        BadJsonCase{"ExecutedOutOfRange", [](Json& j) { j["replans"][1]["executed"] = 120; },
+                    {"demo.json: scene \"truck-0007\": replans[1].executed = 120: must be in "
+                     "[0, 3) (the number of candidates)"}},
+        BadJsonCase{"PredictionForUnknownAgent",
+                    [](Json& j) {
+                      auto& p = j["replans"][0]["predictions"];
+                      p["a9"] = p["a1"];
+                    },
+                    {"replans[0].predictions.a9 = ", "no agent with this id"}},
+        BadJsonCase{"PredictionForEgo",
+                    [](Json& j) {
+                      auto& p = j["replans"][0]["predictions"];
+                      p["ego"] = p["a1"];
+                    },
+                    {"replans[0].predictions.ego", "the ego has no predictions"}},
+        BadJsonCase{"StepPastTheLog", [](Json& j) { j["replans"][1]["step"] = 20; },
+                    {"replans[1].step = 20: must be < 20"}},
+        BadJsonCase{"NullEgoRowAtReplan", [](Json& j) { j["states"]["ego"][10] = nullptr; },
+                    {"states.ego[10] = null", "replans[1].step = 10"}},
+        BadJsonCase{"NoEgo", [](Json& j) { j["agents"][0]["ego"] = false; },
+                    {"agents[].ego = true for 0 agents"}},
+        BadJsonCase{"TwoEgos", [](Json& j) { j["agents"][2]["ego"] = true; },
+                    {"true for 2 agents"}},
+        BadJsonCase{"DuplicateAgentIds", [](Json& j) { j["agents"][2]["id"] = "a1"; },
+                    {"agents[2].id = \"a1\": duplicate agent id"}},
+        BadJsonCase{"StatesForUnknownAgent",
+                    [](Json& j) { j["states"]["ghost"] = Json::array(); },
+                    {"states.ghost = []: no agent with this id in agents"}},
+        BadJsonCase{"ZeroDt", [](Json& j) { j["dt_s"] = 0; }, {"dt_s = 0: must be > 0"}},
+        BadJsonCase{"NegativeAgentLength", [](Json& j) { j["agents"][1]["length_m"] = -4.2; },
+                    {"agents[1].length_m = -4.2: must be > 0"}},
+        BadJsonCase{"ZeroAgentWidth", [](Json& j) { j["agents"][0]["width_m"] = 0; },
+                    {"agents[0].width_m = 0: must be > 0"}},
+        BadJsonCase{"ZeroLaneWidth", [](Json& j) { j["map"]["lanes"][0]["width_m"] = 0.0; },
+                    {"map.lanes[0].width_m = 0: must be > 0"}},
+        BadJsonCase{"UnknownLeftLane", [](Json& j) { j["map"]["lanes"][0]["left"] = "l9"; },
+                    {"map.lanes[0].left = \"l9\": no lane with this id"}},
+        BadJsonCase{"UnknownRightLane", [](Json& j) { j["map"]["lanes"][1]["right"] = "lx"; },
+                    {"map.lanes[1].right = \"lx\""}},
+        BadJsonCase{"UnknownSuccessor",
+                    [](Json& j) { j["map"]["lanes"][1]["successors"] = Json::array({"l4"}); },
+                    {"map.lanes[1].successors[0] = \"l4\": no lane with this id"}},
+        BadJsonCase{"SuccessorNotString",
+                    [](Json& j) { j["map"]["lanes"][1]["successors"] = Json::array({4}); },
+                    {"map.lanes[1].successors[0] = 4: must be a string"}}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(ParseDeploymentJsonTest, RejectsNonFiniteNumbersWithPosition) {
+  std::string text = WriteDeploymentJson(SmallDeployment());
+  const std::string key = "\"dt_s\":0.1";
+  text.replace(text.find(key), key.size(), "\"dt_s\":1e999");
+  const std::string message = ParseError(text);
+  EXPECT_THAT(message, HasSubstr("demo.json: "));
+  EXPECT_THAT(message, HasSubstr("1e999"));
+  EXPECT_THAT(message, HasSubstr("line 1, column"));
+  EXPECT_THAT(message, HasSubstr("finite"));
+}
+
+TEST(ParseDeploymentJsonTest, RejectsTruncatedTextWithPosition) {
+  const std::string text = WriteDeploymentJson(SmallDeployment());
+  const std::string message = ParseError(text.substr(0, text.size() / 2));
+  EXPECT_THAT(message, HasSubstr("demo.json: not valid JSON: parse error at line 1, column"));
+  EXPECT_THAT(ParseError("this is not json"), HasSubstr("demo.json: not valid JSON"));
+  EXPECT_THAT(ParseError(""), HasSubstr("demo.json: not valid JSON"));
+}
+
+TEST(DeploymentFileReaderTest, ReadsOnePrettyDocument) {
+  const auto path = TempPath("one.json");
+  WriteText(path, WriteDeploymentJson(SmallDeployment(), 2));
+  const auto scenes = ReadDeploymentFile(path);
+  ASSERT_EQ(scenes.size(), 1u);
+  EXPECT_EQ(scenes[0], SmallDeployment());
+  std::filesystem::remove(path);
+}
+
+TEST(DeploymentFileReaderTest, ReadsJsonLinesOneSceneAtATime) {
+  const auto path = TempPath("many.jsonl");
+  const std::vector<Deployment> scenes = {SmallDeployment("s1"), SmallDeployment("s2"),
+                                          SmallDeployment("s3")};
+  WriteDeploymentFile(path, scenes);
+  {  // blank lines are skipped
+    std::ofstream(path, std::ios::app) << "\n  \n";
+  }
+  DeploymentFileReader reader(path);
+  Deployment d;
+  for (const Deployment& expected : scenes) {
+    ASSERT_TRUE(reader.Next(&d));
+    EXPECT_EQ(d, expected);
+  }
+  EXPECT_FALSE(reader.Next(&d));
+  std::filesystem::remove(path);
+}
+
+TEST(DeploymentFileReaderTest, NamesTheLineOfABadScene) {
+  const auto path = TempPath("bad.jsonl");
+  Deployment bad = SmallDeployment("s3");
+  std::string line = WriteDeploymentJson(bad);
+  const std::string key = "\"executed\":2";
+  line.replace(line.find(key), key.size(), "\"executed\":7");
+  WriteText(path, WriteDeploymentJson(SmallDeployment("s1")) + "\n\n" +
+                      WriteDeploymentJson(SmallDeployment("s2")) + "\n" + line + "\n");
+  try {
+    ReadDeploymentFile(path);
+    FAIL() << "accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_THAT(e.what(), HasSubstr(path.string() + ":4: scene \"s3\": replans[1].executed = 7"));
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(DeploymentFileReaderTest, MissingFileIsAnIoError) {
+  EXPECT_THROW(DeploymentFileReader("/nonexistent/scenes.jsonl"), IoError);
+}
+
+TEST(DeploymentFileReaderTest, EmptyFileHoldsNoScenes) {
+  const auto path = TempPath("empty.jsonl");
+  WriteText(path, "\n");
+  EXPECT_TRUE(ReadDeploymentFile(path).empty());
+  std::filesystem::remove(path);
+}
+
+TEST(WriteDeploymentFileTest, JsonFileHoldsExactlyOneScene) {
+  const std::vector<Deployment> two = {SmallDeployment("a"), SmallDeployment("b")};
+  EXPECT_THROW(WriteDeploymentFile(TempPath("two.json"), two), InvalidInput);
+}
+
+TEST(WriteDeploymentJsonTest, RejectsAnInvalidModel) {
+  Deployment d = SmallDeployment();
+  d.replans[0].executed = 5;
+  EXPECT_THROW(WriteDeploymentJson(d), InvalidInput);
+}
+
+TEST(DocsExampleTest, MinimalSceneParses) {
+  const auto scenes =
+      ReadDeploymentFile(std::filesystem::path(HINDSIGHT_SOURCE_DIR) / "docs/examples/minimal_scene.json");
+  ASSERT_EQ(scenes.size(), 1u);
+  const Deployment& d = scenes[0];
+  EXPECT_EQ(d.agents.size(), 3u);
+  EXPECT_EQ(d.map.lanes.size(), 2u);
+  ASSERT_EQ(d.replans.size(), 2u);
+  EXPECT_EQ(d.replans[0].num_candidates, 3);
+  EXPECT_EQ(d.replans[0].horizon, 10);
+  EXPECT_EQ(d.replans[0].predictions.size(), 2u);
+  EXPECT_TRUE(d.replans[0].predicted_rewards.has_value());
+  EXPECT_EQ(ParseDeploymentJson(WriteDeploymentJson(d), "mem"), d);
+}
+
+}  // namespace
+}  // namespace hindsight
