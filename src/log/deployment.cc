@@ -49,15 +49,20 @@ class Checker {
     Finite(field, v);
     if (!(v > 0.0)) Fail(field, fmt::format("{}", v), "must be > 0");
   }
-  void FiniteState(const std::string& field, const State& s) const {
-    for (double v : {s.x_m, s.y_m, s.heading_rad, s.speed_mps})
-      if (!std::isfinite(v))
-        Fail(field, fmt::format("[{}, {}, {}, {}]", s.x_m, s.y_m, s.heading_rad, s.speed_mps),
-             "must be 4 finite numbers");
+  // The field path is formatted only on failure: these run once per row of
+  // every array, on every scene read from a store.
+  template <typename Field>
+  void FiniteState(const Field& field, const State& s) const {
+    if (std::isfinite(s.x_m) && std::isfinite(s.y_m) && std::isfinite(s.heading_rad) &&
+        std::isfinite(s.speed_mps))
+      return;
+    Fail(field(), fmt::format("[{}, {}, {}, {}]", s.x_m, s.y_m, s.heading_rad, s.speed_mps),
+         "must be 4 finite numbers");
   }
-  void FinitePoint(const std::string& field, const Point2& p) const {
-    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m))
-      Fail(field, fmt::format("[{}, {}]", p.x_m, p.y_m), "must be 2 finite numbers");
+  template <typename Field>
+  void FinitePoint(const Field& field, const Point2& p) const {
+    if (std::isfinite(p.x_m) && std::isfinite(p.y_m)) return;
+    Fail(field(), fmt::format("[{}, {}]", p.x_m, p.y_m), "must be 2 finite numbers");
   }
 
   void Run() const {
@@ -89,7 +94,7 @@ class Checker {
       const std::string f = fmt::format("map.lanes[{}]", i);
       if (lane.centerline.empty()) Fail(f + ".centerline", "[]", "must have at least 1 point");
       for (std::size_t p = 0; p < lane.centerline.size(); ++p)
-        FinitePoint(fmt::format("{}.centerline[{}]", f, p), lane.centerline[p]);
+        FinitePoint([&] { return fmt::format("{}.centerline[{}]", f, p); }, lane.centerline[p]);
       Positive(f + ".width_m", lane.width_m);
       if (lane.left) CheckLaneRef(f + ".left", *lane.left);
       if (lane.right) CheckLaneRef(f + ".right", *lane.right);
@@ -117,7 +122,8 @@ class Checker {
                                            a.observed.size()),
              "the observed mask must have one entry per row");
       for (std::size_t r = 0; r < a.rows.size(); ++r)
-        if (a.observed[r]) FiniteState(fmt::format("states.{}[{}]", a.id, r), a.rows[r]);
+        if (a.observed[r])
+          FiniteState([&] { return fmt::format("states.{}[{}]", a.id, r); }, a.rows[r]);
     }
     if (num_ego != 1)
       Fail("agents[].ego", fmt::format("true for {} agents", num_ego),
@@ -158,8 +164,9 @@ class Checker {
       Fail(f + ".candidates", fmt::format("{} rows", rp.candidates.size()),
            fmt::format("must hold K x H = {} x {} rows", rp.num_candidates, rp.horizon));
     for (std::size_t i = 0; i < kh; ++i)
-      FiniteState(fmt::format("{}.candidates[{}][{}]", f, i / rp.horizon, i % rp.horizon),
-                  rp.candidates[i]);
+      FiniteState(
+          [&] { return fmt::format("{}.candidates[{}][{}]", f, i / rp.horizon, i % rp.horizon); },
+          rp.candidates[i]);
     if (rp.executed < 0 || rp.executed >= rp.num_candidates)
       Fail(f + ".executed", fmt::format("{}", rp.executed),
            fmt::format("must be in [0, {}) (the number of candidates)", rp.num_candidates));
@@ -186,17 +193,20 @@ class Checker {
         Fail(pf + ".modes", fmt::format("{} rows", p.modes.size()),
              fmt::format("must hold {} x {} rows", p.num_modes, p.horizon));
       for (std::size_t m = 0; m < p.probs.size(); ++m) {
+        if (std::isfinite(p.probs[m]) && p.probs[m] >= 0.0) continue;
         const std::string field = fmt::format("{}.probs[{}]", pf, m);
         Finite(field, p.probs[m]);
-        if (p.probs[m] < 0.0) Fail(field, fmt::format("{}", p.probs[m]), "must be >= 0");
+        Fail(field, fmt::format("{}", p.probs[m]), "must be >= 0");
       }
       for (std::size_t i = 0; i < p.modes.size(); ++i)
-        FinitePoint(fmt::format("{}.modes[{}][{}]", pf, i / p.horizon, i % p.horizon),
-                    p.modes[i]);
+        FinitePoint(
+            [&] { return fmt::format("{}.modes[{}][{}]", pf, i / p.horizon, i % p.horizon); },
+            p.modes[i]);
     }
     if (rp.predicted_rewards)
       for (std::size_t i = 0; i < rp.predicted_rewards->size(); ++i)
-        Finite(fmt::format("{}.predicted_rewards[{}]", f, i), (*rp.predicted_rewards)[i]);
+        if (!std::isfinite((*rp.predicted_rewards)[i]))
+          Finite(fmt::format("{}.predicted_rewards[{}]", f, i), (*rp.predicted_rewards)[i]);
   }
 
   const Deployment& d_;

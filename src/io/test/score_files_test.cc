@@ -1,1 +1,133 @@
+#include "io/score_files.h"
+
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "core/error.h"
+
+namespace hindsight {
+namespace {
+
+using ::testing::HasSubstr;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+ScoreTable SmallTable() {
+  ScoreTable t;
+  t.params.source = "runs/store with space.db";
+  t.columns = {columns::kReplans, columns::kGrmAvg, columns::kAdeAvg};
+  t.scenes = {"truck-0007", "odd,\"id\""};
+  t.values = {40, 0.1 / 3.0, kNaN, 12, 0.56, 1e-300};
+  return t;
+}
+
+StepTable SmallSteps() {
+  StepTable t;
+  t.columns = {columns::kGrmAvg, columns::kRmAvg};
+  t.scenes = {"a", "a", "b"};
+  t.replan = {0, 1, 0};
+  t.step = {5, 15, 5};
+  t.values = {0.25, kNaN, 1.0 / 7.0, 2.5, -0.0, 3};
+  return t;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScoreFilesTest, CsvHasTheDocumentedShape) {
+  const std::string csv = ScoreTableToCsv(SmallTable());
+  EXPECT_THAT(csv, ::testing::StartsWith(
+                       "# hindsight.scores/1 beta=1 min_k=5 trfd_p=0.2 metrics=grm,rm,ade,fde,trfd "
+                       "source=runs/store with space.db\nscene,replans,grm_avg,ade_avg\n"
+                       "truck-0007,40,0.03333333333333333,\n"));
+  EXPECT_THAT(csv, HasSubstr("\"odd,\"\"id\"\"\",12,0.56,1e-300\n"));
+}
+
+TEST(ScoreFilesTest, CsvAndJsonRoundTrip) {
+  const ScoreTable t = SmallTable();
+  EXPECT_EQ(ParseScoreTableCsv(ScoreTableToCsv(t), "mem"), t);
+  EXPECT_EQ(ParseScoreTableJson(ScoreTableToJson(t), "mem"), t);
+  EXPECT_EQ(ScoreTableToCsv(ParseScoreTableCsv(ScoreTableToCsv(t), "mem")), ScoreTableToCsv(t));
+}
+
+TEST(ScoreFilesTest, StepTablesRoundTripWithParams) {
+  ScoreParams params;
+  params.beta = 2.5;
+  const StepTable t = SmallSteps();
+  for (bool csv : {true, false}) {
+    ScoreParams back_params;
+    const StepTable back = csv ? ParseStepTableCsv(StepTableToCsv(t, params), "mem", &back_params)
+                               : ParseStepTableJson(StepTableToJson(t, params), "mem", &back_params);
+    EXPECT_EQ(back_params, params);
+    EXPECT_EQ(back.scenes, t.scenes);
+    EXPECT_EQ(back.replan, t.replan);
+    EXPECT_EQ(back.step, t.step);
+    ASSERT_EQ(back.values.size(), t.values.size());
+    for (std::size_t i = 0; i < t.values.size(); ++i)
+      if (std::isnan(t.values[i])) EXPECT_TRUE(std::isnan(back.values[i]));
+      else EXPECT_EQ(back.values[i], t.values[i]);
+  }
+  EXPECT_THAT(StepTableToCsv(t, params), HasSubstr("\nscene,replan,step,grm_avg,rm_avg\na,0,5,0.25,\n"));
+}
+
+TEST(ScoreFilesTest, FilesAreChosenByExtension) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto stem = "hindsight-scores-" + std::to_string(::getpid());
+  for (const char* ext : {".csv", ".json"}) {
+    const auto path = dir / (stem + ext);
+    WriteScoreTable(SmallTable(), path);
+    EXPECT_EQ(ReadScoreTable(path), SmallTable());
+    std::filesystem::remove(path);
+  }
+  EXPECT_THAT(ErrorOf([&] { WriteScoreTable(SmallTable(), dir / (stem + ".txt")); }),
+              HasSubstr("unknown score file extension \".txt\": must be .csv or .json"));
+  EXPECT_THROW(ReadScoreTable(dir / "nonexistent-scores.csv"), IoError);
+}
+
+TEST(ScoreFilesTest, RejectsMalformedCsvNamingLineAndColumn) {
+  const std::string good = ScoreTableToCsv(SmallTable());
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableCsv("scene,a\nx,1\n", "s.csv"); }),
+              HasSubstr("s.csv:1: first line = \"scene,a\": must start with \"# hindsight.scores/1\""));
+  std::string bad = good;
+  bad.replace(bad.find("0.56"), 4, "high");
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableCsv(bad, "s.csv"); }),
+              HasSubstr("s.csv:4: column grm_avg = \"high\": must be a finite number or empty"));
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableCsv(good + "extra,1\n", "s.csv"); }),
+              HasSubstr("s.csv:5: 2 fields: the header has 4"));
+  bad = good;
+  bad.replace(bad.find("\nscene,"), 7, "\nname,");
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableCsv(bad, "s.csv"); }),
+              HasSubstr("s.csv:2: header column 1 = \"name\": must be \"scene\""));
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableCsv("", "s.csv"); }), HasSubstr("s.csv: empty file"));
+}
+
+TEST(ScoreFilesTest, RejectsMalformedJsonNamingTheField) {
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableJson("{\"format\":\"x\"}", "s.json"); }),
+              HasSubstr("s.json: format = \"x\": must be \"hindsight.scores/1\""));
+  std::string bad = ScoreTableToJson(SmallTable());
+  bad.replace(bad.find("0.56"), 4, "\"hi\"");
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableJson(bad, "s.json"); }),
+              HasSubstr("s.json: scenes[1].values.grm_avg = \"hi\": must be a number or null"));
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableJson("{", "s.json"); }),
+              HasSubstr("s.json: not valid JSON"));
+}
+
+TEST(ScoreFilesTest, RefusesToWriteInfinity) {
+  ScoreTable t = SmallTable();
+  t.values[1] = std::numeric_limits<double>::infinity();
+  EXPECT_THAT(ErrorOf([&] { ScoreTableToCsv(t); }),
+              HasSubstr("scene \"truck-0007\" column grm_avg = inf: values must be finite or NaN"));
+}
+
+}  // namespace
+}  // namespace hindsight
