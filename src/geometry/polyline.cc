@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
+#include <utility>
 
 #include "core/error.h"
 
@@ -29,6 +31,18 @@ double DistanceToPolyline(const Point2& p, std::span<const Point2> polyline) {
 }
 
 namespace {
+
+// Squared distance from p to segment [a, b], clamped at its ends. Both queries
+// compare these (not their square roots), so they agree on ties exactly.
+inline double SegmentDistanceSquared(const Point2& p, const Point2& a, const Point2& b) {
+  const double vx = b.x_m - a.x_m, vy = b.y_m - a.y_m;
+  const double wx = p.x_m - a.x_m, wy = p.y_m - a.y_m;
+  const double len2 = vx * vx + vy * vy;
+  double t = len2 > 0 ? (wx * vx + wy * vy) / len2 : 0.0;
+  t = t < 0 ? 0 : (t > 1 ? 1 : t);
+  const double dx = wx - t * vx, dy = wy - t * vy;
+  return dx * dx + dy * dy;
+}
 
 // Distance between two axis-aligned rectangles (0 when they touch).
 double RectRectDistance(double ax0, double ay0, double ax1, double ay1, double bx0, double by0,
@@ -63,14 +77,23 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
   auto cells_along = [&](double span) { return static_cast<long>(std::floor(span / cell_m_)) + 1; };
   nx_ = cells_along(span_x);
   ny_ = cells_along(span_y);
-  // Keep the precomputation (cells x segments) modest: coarser cells only make
-  // the per-cell lists longer, never the answer wrong.
-  while (static_cast<double>(nx_) * ny_ * segments_.size() > 2e7 && nx_ * ny_ > 1) {
+  // Keep the grid modest for very spread-out sets: coarser cells only make the
+  // per-cell lists longer, never the answer wrong.
+  while (static_cast<double>(nx_) * static_cast<double>(ny_) > 4e6) {
     cell_m_ *= 2;
     nx_ = cells_along(span_x);
     ny_ = cells_along(span_y);
   }
   const std::size_t num_segments = segments_.size();
+  const std::size_t num_cells = static_cast<std::size_t>(nx_ * ny_);
+  // Each segment only looks at the cells within `reach` of its bounding box.
+  const double reach = std::max(margin_m, 2 * cell_m_);
+  const double half_diagonal = cell_m_ * std::numbers::sqrt2 / 2;
+  auto cell_range = [&](double lo, double hi, double origin, long n) {
+    const long a = static_cast<long>(std::floor((lo - reach - origin) / cell_m_));
+    const long b = static_cast<long>(std::floor((hi + reach - origin) / cell_m_));
+    return std::pair<long, long>{std::clamp(a, 0L, n - 1), std::clamp(b, 0L, n - 1)};
+  };
   std::vector<double> box(4 * num_segments);  // segment bounding boxes
   for (std::size_t s = 0; s < num_segments; ++s) {
     const auto& seg = segments_[s];
@@ -79,43 +102,62 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
     box[4 * s + 2] = std::max(seg.a.x_m, seg.b.x_m);
     box[4 * s + 3] = std::max(seg.a.y_m, seg.b.y_m);
   }
-  cell_start_.assign(static_cast<std::size_t>(nx_ * ny_) + 1, 0);
-  for (long cy = 0; cy < ny_; ++cy) {
-    for (long cx = 0; cx < nx_; ++cx) {
-      const double x0 = origin_x_ + cx * cell_m_, x1 = x0 + cell_m_;
-      const double y0 = origin_y_ + cy * cell_m_, y1 = y0 + cell_m_;
-      // U: for every point of the cell some segment is at most this far (the
-      // distance to a segment is convex, so its maximum over the cell is at a corner).
-      double upper = std::numeric_limits<double>::infinity();
-      for (const auto& seg : segments_) {
-        double worst = 0.0;
-        for (const Point2 corner : {Point2{x0, y0}, Point2{x1, y0}, Point2{x0, y1}, Point2{x1, y1}})
-          worst = std::max(worst, ProjectOnSegment(corner, seg.a, seg.b).distance_m);
-        upper = std::min(upper, worst);
+  // Pass 1: U_c = (distance from the cell centre to its nearest segment) + half
+  // the cell diagonal bounds the nearest distance of every point of the cell.
+  std::vector<double> upper(num_cells, std::numeric_limits<double>::infinity());
+  for (std::size_t s = 0; s < num_segments; ++s) {
+    const auto [x0, x1] = cell_range(box[4 * s], box[4 * s + 2], origin_x_, nx_);
+    const auto [y0, y1] = cell_range(box[4 * s + 1], box[4 * s + 3], origin_y_, ny_);
+    for (long cy = y0; cy <= y1; ++cy) {
+      for (long cx = x0; cx <= x1; ++cx) {
+        const Point2 centre{origin_x_ + (cx + 0.5) * cell_m_, origin_y_ + (cy + 0.5) * cell_m_};
+        double& u = upper[static_cast<std::size_t>(cy * nx_ + cx)];
+        u = std::min(u, ProjectOnSegment(centre, segments_[s].a, segments_[s].b).distance_m +
+                            half_diagonal);
       }
-      // A segment whose bounding box is farther than U from the cell can be
-      // nearest to no point of it (its true distance is at least as large).
-      for (std::size_t s = 0; s < num_segments; ++s) {
-        if (RectRectDistance(x0, y0, x1, y1, box[4 * s], box[4 * s + 1], box[4 * s + 2],
-                             box[4 * s + 3]) <= upper) {
-          cell_segments_.push_back(static_cast<int>(s));
-        }
-      }
-      cell_start_[static_cast<std::size_t>(cy * nx_ + cx) + 1] = cell_segments_.size();
     }
   }
+  // Pass 2: a segment whose bounding box is farther than U_c from cell c can be
+  // nearest to no point of it. A cell with U_c > reach might need segments
+  // that pass 1 never showed it: it keeps no list and is answered by the scan.
+  std::vector<std::vector<int>> lists(num_cells);
+  for (std::size_t s = 0; s < num_segments; ++s) {
+    const auto [x0, x1] = cell_range(box[4 * s], box[4 * s + 2], origin_x_, nx_);
+    const auto [y0, y1] = cell_range(box[4 * s + 1], box[4 * s + 3], origin_y_, ny_);
+    for (long cy = y0; cy <= y1; ++cy) {
+      for (long cx = x0; cx <= x1; ++cx) {
+        const std::size_t c = static_cast<std::size_t>(cy * nx_ + cx);
+        if (!(upper[c] <= reach)) continue;
+        const double cx0 = origin_x_ + cx * cell_m_, cy0 = origin_y_ + cy * cell_m_;
+        if (RectRectDistance(cx0, cy0, cx0 + cell_m_, cy0 + cell_m_, box[4 * s], box[4 * s + 1],
+                             box[4 * s + 2], box[4 * s + 3]) <= upper[c]) {
+          lists[c].push_back(static_cast<int>(s));
+        }
+      }
+    }
+  }
+  cell_start_.assign(num_cells + 1, 0);
+  cell_scan_.assign(num_cells, 0);
+  for (std::size_t c = 0; c < num_cells; ++c) {
+    cell_scan_[c] = !(upper[c] <= reach);
+    cell_start_[c + 1] = cell_start_[c] + lists[c].size();
+  }
+  cell_segments_.reserve(cell_start_.back());
+  for (const auto& l : lists) cell_segments_.insert(cell_segments_.end(), l.begin(), l.end());
 }
 
 PolylineIndex::Nearest PolylineIndex::QueryBruteForce(const Point2& p) const {
-  Nearest best{-1, std::numeric_limits<double>::infinity()};
+  int best_index = -1;
+  double best_d2 = std::numeric_limits<double>::infinity();
   for (const auto& seg : segments_) {
-    const double d = ProjectOnSegment(p, seg.a, seg.b).distance_m;
-    if (d < best.distance_m || (d == best.distance_m && seg.polyline < best.index)) {
-      best = {seg.polyline, d};
+    const double d2 = SegmentDistanceSquared(p, seg.a, seg.b);
+    if (d2 < best_d2 || (d2 == best_d2 && seg.polyline < best_index)) {
+      best_d2 = d2;
+      best_index = seg.polyline;
     }
   }
-  if (best.index < 0) best.distance_m = 0.0;
-  return best;
+  if (best_index < 0) return {};
+  return {best_index, std::sqrt(best_d2)};
 }
 
 PolylineIndex::Nearest PolylineIndex::Query(const Point2& p) const {
@@ -126,14 +168,19 @@ PolylineIndex::Nearest PolylineIndex::Query(const Point2& p) const {
     return QueryBruteForce(p);  // outside the grid (or not finite)
   }
   const std::size_t c = static_cast<std::size_t>(static_cast<long>(fy) * nx_ + static_cast<long>(fx));
-  Nearest best{-1, std::numeric_limits<double>::infinity()};
+  if (cell_scan_[c]) return QueryBruteForce(p);
+  // Squared distances in the loop; one square root for the winner.
+  int best_index = -1;
+  double best_d2 = std::numeric_limits<double>::infinity();
   for (std::size_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-    const auto& seg = segments_[cell_segments_[k]];
-    const double d = ProjectOnSegment(p, seg.a, seg.b).distance_m;
-    if (d < best.distance_m || (d == best.distance_m && seg.polyline < best.index)) {
-      best = {seg.polyline, d};
+    const Segment& seg = segments_[cell_segments_[k]];
+    const double d2 = SegmentDistanceSquared(p, seg.a, seg.b);
+    if (d2 < best_d2 || (d2 == best_d2 && seg.polyline < best_index)) {
+      best_d2 = d2;
+      best_index = seg.polyline;
     }
   }
+  const Nearest best{best_index, std::sqrt(best_d2)};
   HINDSIGHT_CHECK(best.index >= 0);
   return best;
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -26,9 +27,11 @@ double DistanceToPolyline(const Point2& p, std::span<const Point2> polyline);
 ///
 /// A uniform grid covers the polylines' bounding box plus a margin; each cell
 /// keeps only the segments that can be nearest to some point of the cell
-/// (those whose bounding box lies within U of the cell, U the smallest
-/// worst-case distance from the cell to any one segment), so a query scans a
-/// handful of segments. Points outside the grid fall back to the full scan.
+/// (those whose bounding box lies within U of the cell, U an upper bound of
+/// the nearest distance over the cell), so a query scans a handful of
+/// segments. Points outside the grid, or in cells far from every polyline,
+/// fall back to the full scan. Building costs O(segments x cells within the
+/// margin of a segment).
 class PolylineIndex {
  public:
   struct Nearest {
@@ -39,7 +42,7 @@ class PolylineIndex {
   PolylineIndex() = default;
   /// `cell_m` is the grid spacing (m), coarsened automatically for very large
   /// sets; `margin_m` how far beyond the polylines the grid reaches.
-  explicit PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m = 4.0,
+  explicit PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m = 3.0,
                          double margin_m = 20.0);
 
   Nearest Query(const Point2& p) const;
@@ -58,6 +61,7 @@ class PolylineIndex {
   long nx_ = 0, ny_ = 0;
   std::vector<std::size_t> cell_start_;  // CSR: cell c -> [start[c], start[c+1]) in cell_segments_
   std::vector<int> cell_segments_;       // segment indices, ascending within a cell
+  std::vector<std::uint8_t> cell_scan_;  // 1: the cell is answered by the full scan
 };
 
 }  // namespace hindsight

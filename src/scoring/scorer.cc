@@ -144,7 +144,7 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options) {
   const int ego = d.ego_index();
   std::unique_ptr<Reward> reward;
   if (m.NeedsRewards()) reward = CreateReward(d.reward.name, d.reward.params, d.scene);
-  const LaneLocator lanes(d.map);
+  const LaneLocator lanes = m.NeedsRewards() ? LaneLocator(d.map) : LaneLocator();
 
   std::vector<StepValues> steps(d.replans.size());
   std::vector<double> rewards;

@@ -32,6 +32,19 @@ TEST(PolylineIndexTest, TiesGoToTheFirstPolyline) {
   EXPECT_EQ(index.Query({5, -0.1}).index, 1);
 }
 
+TEST(PolylineIndexTest, MatchesBruteForceWithSparseFarApartPolylines) {
+  // Two short lines 300 m apart: most cells between them are farther from
+  // either than the margin and must fall back to the scan.
+  PolylineIndex index({{{0, 0}, {5, 0}}, {{300, 300}, {305, 300}}}, 2.0, 10.0);
+  for (double x = -20; x <= 330; x += 3.7)
+    for (double y = -20; y <= 330; y += 4.1) {
+      const auto fast = index.Query({x, y});
+      const auto ref = index.QueryBruteForce({x, y});
+      ASSERT_EQ(fast.index, ref.index);
+      ASSERT_DOUBLE_EQ(fast.distance_m, ref.distance_m);
+    }
+}
+
 TEST(PolylineIndexTest, MatchesBruteForceInsideAndFarOutsideTheGrid) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-50, 50);

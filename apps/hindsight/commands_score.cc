@@ -1,0 +1,230 @@
+// `hindsight score`, `mine`, `compare`: the metrics over logs, and their failure sets.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "apps/hindsight/cli.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "io/score_files.h"
+#include "metrics/mining.h"
+#include "metrics/overlap.h"
+#include "metrics/score_table.h"
+#include "scoring/scorer.h"
+
+namespace hindsight::cli {
+namespace {
+
+// The score-table column a metric is ranked by. TRFD ranks by its max q.
+std::string RankingColumn(const std::string& metric, const std::string& aggregate) {
+  if (metric == "trfd") return columns::kTrfdMaxQ;
+  static const std::vector<std::string> kRanked{"grm", "rm", "ade", "fde", "minade", "minfde"};
+  if (std::find(kRanked.begin(), kRanked.end(), metric) == kRanked.end()) {
+    ThrowInvalid("--metric {}: not a metric (known: grm, rm, ade, fde, minade, minfde, trfd)",
+                 metric);
+  }
+  return metric + (aggregate == "worst" ? "_wst" : "_avg");
+}
+
+std::vector<double> ColumnValues(const ScoreTable& t, const std::string& column,
+                                 const std::string& source) {
+  const int c = t.FindColumn(column);
+  if (c < 0) {
+    ThrowInvalid("{}: has no column {} (it has: {}); score with the metric first", source, column,
+                 fmt::join(t.columns, ", "));
+  }
+  std::vector<double> v(t.scenes.size());
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = t.at(i, c);
+  return v;
+}
+
+}  // namespace
+
+void AddScoreCommand(CLI::App& app) {
+  struct Args {
+    std::vector<std::string> inputs;
+    std::string metrics = "grm,rm,ade,fde,trfd";
+    ScoreOptions options;
+    std::string out, steps;
+    bool quiet = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "score",
+      "Score every scene: for each replan, the candidates' rewards against what the humans\n"
+      "really did give canonical regret (RM) and generalized regret (GRM, Luce-Shepard with\n"
+      "rationality beta); ADE/FDE (most-likely mode and min over the k most probable) and TRFD\n"
+      "as baselines. Per-scene aggregates: _avg = mean over replans (AvgReg), _wst = worst.");
+  cmd->add_option("inputs", args->inputs, "Stores (.db) and/or JSON / JSON Lines files")
+      ->required();
+  cmd->add_option("--metrics", args->metrics, "Subset of grm,rm,ade,fde,trfd (or all)")
+      ->capture_default_str();
+  cmd->add_option("--beta", args->options.beta, "GRM rationality beta (>= 0)")
+      ->capture_default_str();
+  cmd->add_option("--min-k", args->options.min_k, "k of minADE_k / minFDE_k")
+      ->capture_default_str();
+  cmd->add_option("--trfd-p", args->options.trfd_p, "TRFD quantile p: flag when q > 1 - p")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->options.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  cmd->add_flag("--exact", args->options.exact_reward,
+                "Use the slow float64 reference reward (no far-agent skipping)");
+  cmd->add_option("--out", args->out, "Write the per-scene table: scores.csv or scores.json");
+  cmd->add_option("--steps", args->steps, "Also write the per-replan table: steps.csv or .json");
+  cmd->add_flag("--quiet", args->quiet, "Do not print the table");
+  cmd->callback([args] {
+    ScoreOptions opt = args->options;
+    opt.metrics = MetricSet::Parse(args->metrics);
+    opt.keep_steps = !args->steps.empty();
+    if (const auto why = opt.Validate(); !why.empty()) ThrowInvalid("score: {}", why);
+    auto source = OpenScenes(args->inputs);
+    ScoreTable table;
+    StepTable steps;
+    Progress progress("score", source->size(), "scenes");
+    const ScoreSummary s = ScoreScenes(*source, opt, &table, &steps, &progress);
+    if (!args->out.empty()) WriteScoreTable(table, args->out);
+    if (!args->steps.empty()) WriteStepTable(steps, table.params, args->steps);
+    if (!args->quiet) {
+      std::vector<std::string> header{"scene"};
+      header.insert(header.end(), table.columns.begin(), table.columns.end());
+      std::vector<std::vector<std::string>> rows;
+      for (std::size_t i = 0; i < table.scenes.size(); ++i) {
+        std::vector<std::string> row{table.scenes[i]};
+        for (std::size_t c = 0; c < table.columns.size(); ++c) {
+          const bool integer = table.columns[c] == columns::kReplans ||
+                               table.columns[c] == columns::kTrfdFlag;
+          row.push_back(Cell(table.at(i, c), integer ? 0 : 4));
+        }
+        rows.push_back(std::move(row));
+      }
+      PrintTable(header, rows);
+    }
+    const double rate = s.seconds > 0 ? static_cast<double>(s.evaluations) / s.seconds : 0.0;
+    std::fprintf(stderr,
+                 "score: %zu scenes, %.3g evaluations (candidate x human x step) in %.2f s on %d "
+                 "threads: %.3g evaluations/s%s%s\n",
+                 s.scenes, static_cast<double>(s.evaluations), s.seconds, s.threads, rate,
+                 args->out.empty() ? "" : ", table in ", args->out.c_str());
+  });
+}
+
+void AddMineCommand(CLI::App& app) {
+  struct Args {
+    std::string scores, metric = "grm", top = "0.2", aggregate = "mean", out;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "mine",
+      "The failure set: the scenes with the highest score of a metric (ties by scene id).\n"
+      "--top F (0 < F < 1) takes ceil(F x N) scenes, --top N (an integer) takes N.\n"
+      "Scenes where the metric has no value (e.g. ADE without predictions) are never mined.");
+  cmd->add_option("scores", args->scores, "Score table from `hindsight score --out`")->required();
+  cmd->add_option("--metric", args->metric, "grm, rm, ade, fde, minade, minfde or trfd")
+      ->capture_default_str();
+  cmd->add_option("--top", args->top, "Fraction in (0, 1) or count >= 1")->capture_default_str();
+  cmd->add_option("--aggregate", args->aggregate, "mean (AvgReg) or worst (WstReg)")
+      ->check(CLI::IsMember({"mean", "worst"}))
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "Write the mined scene ids, one per line");
+  cmd->callback([args] {
+    const ScoreTable t = ReadScoreTable(args->scores);
+    const TopSpec top = TopSpec::Parse(args->top);
+    const std::string column = RankingColumn(args->metric, args->aggregate);
+    const std::vector<double> score = ColumnValues(t, column, args->scores);
+    const auto mined = MineTop(score, t.scenes, top);
+    std::vector<std::vector<std::string>> rows;
+    for (std::size_t r = 0; r < mined.size(); ++r)
+      rows.push_back({fmt::format("{}", r + 1), t.scenes[mined[r]], Cell(score[mined[r]])});
+    PrintTable({"rank", "scene", column}, rows);
+    const auto scored = std::count_if(score.begin(), score.end(), [](double v) { return !std::isnan(v); });
+    std::fprintf(stderr, "mine: %zu of %zu scored scenes by %s (--top %s)\n", mined.size(),
+                 static_cast<std::size_t>(scored), column.c_str(), args->top.c_str());
+    if (!args->out.empty()) {
+      std::ofstream out(args->out, std::ios::trunc);
+      if (!out) ThrowIo("{}: cannot write", args->out);
+      for (auto i : mined) out << t.scenes[i] << '\n';
+      if (!out.flush()) ThrowIo("{}: write failed", args->out);
+    }
+  });
+}
+
+void AddCompareCommand(CLI::App& app) {
+  struct Args {
+    std::string scores, top = "0.2", aggregate = "mean", metrics;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "compare",
+      "Compare metrics: the overlap |A n B| / |A| of their failure sets (row A, column B) and\n"
+      "the Spearman rank correlation of their scene scores. Ranking metrics take their --top\n"
+      "scenes; TRFD's set is the scenes it flags (it labels, it does not rank).");
+  cmd->add_option("scores", args->scores, "Score table from `hindsight score --out`")->required();
+  cmd->add_option("--top", args->top, "Fraction in (0, 1) or count >= 1")->capture_default_str();
+  cmd->add_option("--aggregate", args->aggregate, "mean (AvgReg) or worst (WstReg)")
+      ->check(CLI::IsMember({"mean", "worst"}))
+      ->capture_default_str();
+  cmd->add_option("--metrics", args->metrics,
+                  "Which metrics (default: every one the table has, of grm,rm,ade,fde,minade,"
+                  "minfde,trfd)");
+  cmd->callback([args] {
+    const ScoreTable t = ReadScoreTable(args->scores);
+    const TopSpec top = TopSpec::Parse(args->top);
+    std::vector<std::string> metrics;
+    if (args->metrics.empty()) {
+      for (const std::string m : {"grm", "rm", "ade", "fde", "minade", "minfde", "trfd"})
+        if (t.FindColumn(RankingColumn(m, args->aggregate)) >= 0) metrics.push_back(m);
+    } else {
+      std::string item;
+      for (char ch : args->metrics + ",") {
+        if (ch == ',') {
+          if (!item.empty()) metrics.push_back(item);
+          item.clear();
+        } else if (ch != ' ') {
+          item += ch;
+        }
+      }
+    }
+    if (metrics.empty()) ThrowInvalid("compare: {}: no metric columns to compare", args->scores);
+    std::vector<FailureSet> sets;
+    std::vector<std::vector<double>> scores;
+    for (const auto& m : metrics) {
+      const std::string column = RankingColumn(m, args->aggregate);
+      scores.push_back(ColumnValues(t, column, args->scores));
+      if (m == "trfd") {
+        sets.push_back({m, MineFlagged(ColumnValues(t, columns::kTrfdFlag, args->scores))});
+      } else {
+        sets.push_back({m, MineTop(scores.back(), t.scenes, top)});
+      }
+    }
+    const OverlapMatrix overlap = ComputeOverlapMatrix(sets);
+    std::printf("Failure sets (%zu scenes; --top %s, aggregate %s; trfd = flagged scenes)\n",
+                t.scenes.size(), args->top.c_str(), args->aggregate.c_str());
+    std::vector<std::vector<std::string>> size_rows;
+    for (const auto& s : sets) size_rows.push_back({s.name, fmt::format("{}", s.scenes.size())});
+    PrintTable({"metric", "scenes"}, size_rows);
+    std::printf("\nOverlap |row n col| / |row|\n");
+    std::vector<std::string> header{"metric"};
+    header.insert(header.end(), metrics.begin(), metrics.end());
+    std::vector<std::vector<std::string>> rows;
+    for (std::size_t i = 0; i < metrics.size(); ++i) {
+      std::vector<std::string> row{metrics[i]};
+      for (std::size_t j = 0; j < metrics.size(); ++j) row.push_back(Cell(overlap.at(i, j), 2));
+      rows.push_back(std::move(row));
+    }
+    PrintTable(header, rows);
+    std::printf("\nSpearman rank correlation of scene scores (trfd: max q)\n");
+    rows.clear();
+    for (std::size_t i = 0; i < metrics.size(); ++i) {
+      std::vector<std::string> row{metrics[i]};
+      for (std::size_t j = 0; j < metrics.size(); ++j)
+        row.push_back(Cell(SpearmanCorrelation(scores[i], scores[j]), 2));
+      rows.push_back(std::move(row));
+    }
+    PrintTable(header, rows);
+  });
+}
+
+}  // namespace hindsight::cli

@@ -1,0 +1,45 @@
+// hindsight: find the prediction errors that hurt the robot.
+// Parses the command line and turns every error into one line and an exit code.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include "apps/hindsight/cli.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+  using namespace hindsight;
+  CLI::App app{
+      "hindsight: finds the moments in a robot's deployment logs where a trajectory-prediction\n"
+      "error changed what the robot should have done (regret, \"Not All Errors Are Made Equal\",\n"
+      "CoRL 2024), and compares them with ADE/FDE and TRFD.\n"
+      "Exit codes: 0 ok, 1 I/O error, 2 usage error, 3 invalid input, 70 internal error."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "hindsight 0.1.0");
+  cli::AddExampleCommand(app);
+  cli::AddImportCommand(app);
+  cli::AddExportCommand(app);
+  cli::AddScoreCommand(app);
+  cli::AddMineCommand(app);
+  cli::AddCompareCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? cli::kOk : cli::kUsageError;
+  } catch (const InvalidInput& e) {
+    std::fprintf(stderr, "hindsight: error: %s\n", e.what());
+    return cli::kInvalidInput;
+  } catch (const IoError& e) {
+    std::fprintf(stderr, "hindsight: error: %s\n", e.what());
+    return cli::kIoError;
+  } catch (const CLI::Error& e) {
+    std::fprintf(stderr, "hindsight: error: %s\n", e.what());
+    return cli::kUsageError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hindsight: internal error: %s\n", e.what());
+    return cli::kInternal;
+  }
+  return cli::kOk;
+}
