@@ -42,8 +42,8 @@ class PolylineIndex {
   PolylineIndex() = default;
   /// `cell_m` is the grid spacing (m), coarsened automatically for very large
   /// sets; `margin_m` how far beyond the polylines the grid reaches.
-  explicit PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m = 3.0,
-                         double margin_m = 20.0);
+  explicit PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m = 1.5,
+                         double margin_m = 12.0);
 
   Nearest Query(const Point2& p) const;
   /// Reference answer by scanning every segment (tests and oracles).
