@@ -132,26 +132,26 @@ Deployment MakeExampleScene(const ExampleOptions& o, int index) {
 
   Road road{uniform(0.0, 6.0), uniform(300.0, 600.0)};
   const int ego_lane = o.lanes / 2;
-  const double ego_v0 = uniform(9.0, 13.0);
+  const double ego_v0 = uniform(11.0, 15.0);
 
   // Humans: one template-specific actor, then background traffic.
   std::vector<Human> humans;
   const double ego_d = LaneCenter(ego_lane);
   const int side_lane = ego_lane + 1 < o.lanes ? ego_lane + 1 : std::max(0, ego_lane - 1);
   if (o.humans > 0) {
-    Human h{uniform(25.0, 40.0), ego_v0 + uniform(-1.0, 1.0), ego_d};
+    Human h{uniform(16.0, 24.0), ego_v0 + uniform(-1.0, 1.0), ego_d};
     if (kind == "braking-lead") {
       h.manoeuvre = Manoeuvre::kBrake;
       h.t_start = uniform(1.5, 0.5 * scene_t);
-      h.decel = uniform(4.0, 7.0);
+      h.decel = uniform(6.0, 8.0);
     } else if (kind == "cut-in") {
-      h.s0 = uniform(8.0, 18.0);
+      h.s0 = uniform(6.0, 12.0);
       h.d0 = LaneCenter(side_lane);
-      h.v0 = ego_v0 - uniform(0.0, 2.0);
+      h.v0 = ego_v0 - uniform(1.0, 3.0);
       h.manoeuvre = Manoeuvre::kLaneChange;
       h.d_target = ego_d;
       h.t_start = uniform(1.0, 0.5 * scene_t);
-      h.change_s = uniform(1.5, 2.5);
+      h.change_s = uniform(1.0, 1.6);
     } else if (kind == "stopped-truck") {
       h.s0 = uniform(60.0, 90.0);
       h.v0 = 0.0;
@@ -268,13 +268,16 @@ Deployment MakeExampleScene(const ExampleOptions& o, int index) {
     for (std::size_t j = 0; j < humans.size(); ++j) {
       const auto now = humans[j].At(step * o.dt_s);
       if (std::abs(now[0] - ego_s) > 60.0) continue;
-      const auto before = humans[j].At(std::max(0, step - 5) * o.dt_s);
+      // The predictor sees a manoeuvre only once it is well under way (a
+      // speed drop of 2 m/s over the last second, a lateral speed of 0.5 m/s),
+      // and gives it little probability before: the onset is where it errs.
+      const auto before = humans[j].At(std::max(0, step - 10) * o.dt_s);
       const double v = now[2];
-      const bool braking = before[2] - v > 0.3;
-      const bool drifting = std::abs(now[3]) > 0.2;
-      std::vector<double> probs{0.8, 0.1, 0.1};
-      if (braking) probs = {0.3, 0.65, 0.05};
-      if (drifting) probs = {0.3, 0.05, 0.65};
+      const bool braking = before[2] - v > 2.0;
+      const bool drifting = std::abs(now[3]) > 0.5;
+      std::vector<double> probs{0.9, 0.05, 0.05};
+      if (braking) probs = {0.2, 0.75, 0.05};
+      if (drifting) probs = {0.2, 0.05, 0.75};
       modes_of.push_back(PredictModes(road, now[0], now[1], v, o.lanes, H, o.dt_s));
       probs_of.push_back(probs);
       predicted.push_back(static_cast<int>(j) + 1);  // agent index

@@ -65,11 +65,11 @@ TEST(ExampleDatasetTest, ScoresNonDegenerateAndFastMatchesExact) {
       EXPECT_LE(std::abs(a.step_values[c] - b.step_values[c]),
                 1e-5 * std::max(1.0, std::abs(b.step_values[c])));
     }
-    max_grm = std::max(max_grm, a.values[1]);
-    min_grm = std::min(min_grm, a.values[1]);
+    max_grm = std::max(max_grm, a.values[2]);  // grm_wst
+    min_grm = std::min(min_grm, a.values[2]);
   }
-  EXPECT_GT(max_grm, 0.05);           // some scene clearly has regret
-  EXPECT_LT(min_grm, 0.5 * max_grm);  // and not every scene does
+  EXPECT_GT(max_grm, 0.05);           // some scene has a clearly regretted step
+  EXPECT_LT(min_grm, 0.2 * max_grm);  // and not every scene does
 }
 
 }  // namespace
