@@ -22,14 +22,6 @@ enum ExitCode : int {
   kInternal = 70,     ///< a bug: please report it
 };
 
-/// Opens inputs (stores, or JSON / JSON Lines files of hindsight.deployment/1)
-/// as one scene source, in the order given. Stores are streamed scene by
-/// scene (one connection per worker); JSON files are read into memory.
-std::unique_ptr<SceneSource> OpenScenes(const std::vector<std::string>& inputs);
-
-/// True when the file starts with the SQLite header.
-bool IsSqliteFile(const std::string& path);
-
 /// Prints a table with a header row and right-aligned columns to stdout.
 void PrintTable(const std::vector<std::string>& header,
                 const std::vector<std::vector<std::string>>& rows);

@@ -9,6 +9,7 @@
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "io/scene_sources.h"
 #include "io/score_files.h"
 #include "metrics/mining.h"
 #include "metrics/overlap.h"
@@ -80,7 +81,7 @@ void AddScoreCommand(CLI::App& app) {
     opt.metrics = MetricSet::Parse(args->metrics);
     opt.keep_steps = !args->steps.empty();
     if (const auto why = opt.Validate(); !why.empty()) ThrowInvalid("score: {}", why);
-    auto source = OpenScenes(args->inputs);
+    auto source = OpenSceneSource(args->inputs);
     ScoreTable table;
     StepTable steps;
     Progress progress("score", source->size(), "scenes");
