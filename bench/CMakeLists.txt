@@ -1,1 +1,5 @@
-# placeholder
+# Benchmarks (Google Benchmark). They never gate CI on an absolute time.
+add_executable(hindsight_score_bench score_bench.cc)
+target_link_libraries(hindsight_score_bench PRIVATE hindsight::io hindsight::scoring
+                      hindsight::experiments benchmark::benchmark)
+set_target_properties(hindsight_score_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

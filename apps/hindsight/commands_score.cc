@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include <sys/resource.h>
+
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
 #include "core/progress.h"
@@ -104,11 +106,14 @@ void AddScoreCommand(CLI::App& app) {
       PrintTable(header, rows);
     }
     const double rate = s.seconds > 0 ? static_cast<double>(s.evaluations) / s.seconds : 0.0;
+    struct rusage usage {};
+    getrusage(RUSAGE_SELF, &usage);
     std::fprintf(stderr,
                  "score: %zu scenes, %.3g evaluations (candidate x human x step) in %.2f s on %d "
-                 "threads: %.3g evaluations/s%s%s\n",
+                 "threads: %.3g evaluations/s; peak memory %.1f MiB%s%s\n",
                  s.scenes, static_cast<double>(s.evaluations), s.seconds, s.threads, rate,
-                 args->out.empty() ? "" : ", table in ", args->out.c_str());
+                 usage.ru_maxrss / 1024.0, args->out.empty() ? "" : "; table in ",
+                 args->out.c_str());
   });
 }
 

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian packages hindsight needs (only those missing) and
+# configures + builds one CMake preset. Usage: scripts/setup.sh [preset]
+# (default: "default"; "asan" for the sanitizer build). Runs as root on a
+# fresh Debian 12 machine; needs no other set-up.
+set -euo pipefail
+preset="${1:-default}"
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+packages=(g++ make cmake ninja-build ccache pkg-config
+          libfmt-dev nlohmann-json3-dev libcli11-dev libsqlite3-dev
+          libgtest-dev libgmock-dev libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+cd "$repo"
+cmake --preset "$preset" >/dev/null
+cmake --build --preset "$preset" -j "$(nproc)"
