@@ -52,6 +52,17 @@ double Column(const SceneScores& s, const MetricSet& m, const std::string& name)
   return s.values[it - cols.begin()];
 }
 
+TEST(ScoreOptionsTest, DefaultsAreValidAndBadValuesNameThemselves) {
+  EXPECT_EQ(ScoreOptions{}.Validate(), "");
+  ScoreOptions o;
+  o.beta = -1;
+  EXPECT_THAT(o.Validate(), HasSubstr("beta = -1"));
+  o = ScoreOptions{};
+  o.trfd_p = 1.0;
+  EXPECT_THAT(o.Validate(), HasSubstr("trfd_p = 1"));
+  EXPECT_THROW(ScoreDeployment(SmallScene(), o), InvalidInput);
+}
+
 TEST(ScorerTest, ScoresAgainstTheObservedFutureNotThePrediction) {
   const Deployment d = SmallScene();
   ScoreOptions opt;
