@@ -3,3 +3,14 @@ target_include_directories(hindsight PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hindsight PRIVATE hindsight::io hindsight::scoring hindsight::experiments
                                         CLI11::CLI11)
 set_target_properties(hindsight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+if(HINDSIGHT_BUILD_TESTS)
+  # End-to-end tests: run the real binary on files in a temporary directory.
+  add_executable(hindsight_cli_test test/cli_test.cc)
+  target_link_libraries(hindsight_cli_test PRIVATE nlohmann_json::nlohmann_json
+                                                   GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(hindsight_cli_test PRIVATE HINDSIGHT_CLI="$<TARGET_FILE:hindsight>"
+                                                        HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(hindsight_cli_test hindsight)
+  gtest_discover_tests(hindsight_cli_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "cli")
+endif()

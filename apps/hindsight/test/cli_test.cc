@@ -1,0 +1,688 @@
+// End-to-end tests of the `hindsight` command-line tool: each test runs the
+// real binary (HINDSIGHT_CLI) in a fresh temporary directory and checks its
+// standard output, standard error, exit code and the files it writes.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <initializer_list>
+#include <iterator>
+#include <map>
+#include <ostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hindsight {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::AllOf;
+using ::testing::ElementsAre;
+using ::testing::EndsWith;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
+using nlohmann::json;
+
+constexpr int kOk = 0, kIoError = 1, kUsageError = 2, kInvalidInput = 3;
+
+// What one run of the binary did.
+struct RunResult {
+  int exit_code = -1;  ///< the exit status, or 128 + signal when killed by a signal
+  std::string out;     ///< standard output
+  std::string err;     ///< standard error
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in.good()) << "cannot read " << path;
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void WriteFile(const fs::path& path, std::string_view text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  ASSERT_TRUE(out.good()) << "cannot write " << path;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// Splits on runs of blanks (the printed tables) or on one character (CSV).
+std::vector<std::string> Words(const std::string& line) {
+  std::vector<std::string> words;
+  std::istringstream in(line);
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+std::vector<std::string> Split(const std::string& line, char sep) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, sep)) fields.push_back(field);
+  if (!line.empty() && line.back() == sep) fields.emplace_back();
+  return fields;
+}
+
+// A shell word: 'text' with embedded quotes escaped.
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string SourcePath(const std::string& relative) {
+  return std::string(HINDSIGHT_SOURCE_DIR) + "/" + relative;
+}
+
+// The hand-written scene of the docs, the base every bad input is made from.
+json MinimalScene() {
+  return json::parse(ReadFile(SourcePath("docs/examples/minimal_scene.json")));
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static std::atomic<int> counter{0};
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "." + info->name();
+    std::replace(name.begin(), name.end(), '/', '_');
+    dir_ = fs::temp_directory_path() /
+           ("hindsight_cli_test-" + std::to_string(getpid()) + "-" +
+            std::to_string(counter++) + "-" + name);
+    fs::remove_all(dir_);
+    ASSERT_TRUE(fs::create_directories(dir_)) << dir_;
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+  }
+
+  fs::path Path(const std::string& name) const { return dir_ / name; }
+
+  // Runs `hindsight args...` in dir_ with stdin from /dev/null and stdout /
+  // stderr redirected to files (so stderr is never a terminal).
+  RunResult Run(const std::vector<std::string>& args) const {
+    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
+    std::string command = "cd " + ShellQuote(dir_.string()) + " && " +
+                          ShellQuote(HINDSIGHT_CLI);
+    for (const auto& a : args) command += " " + ShellQuote(a);
+    command += " </dev/null >" + ShellQuote(out.string()) + " 2>" + ShellQuote(err.string());
+    const int status = std::system(command.c_str());
+    RunResult r;
+    if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+    else if (status != -1 && WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
+    r.out = ReadFile(out);
+    r.err = ReadFile(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+
+  // Runs a command that must succeed; returns its result.
+  RunResult RunOk(const std::vector<std::string>& args) const {
+    RunResult r = Run(args);
+    std::string joined;
+    for (const auto& a : args) joined += " " + a;
+    EXPECT_EQ(r.exit_code, kOk) << "hindsight" << joined << "\nstderr: " << r.err;
+    return r;
+  }
+
+  // The scene ids of a store, through `export` to standard output.
+  std::vector<std::string> StoreSceneIds(const std::string& store) const {
+    const RunResult r = RunOk({"export", store});
+    std::vector<std::string> ids;
+    for (const auto& line : Lines(r.out)) ids.push_back(json::parse(line).at("scene"));
+    return ids;
+  }
+
+  fs::path dir_;
+};
+
+// The contract of every failure: exactly one line on stderr, "hindsight:
+// error: ..." naming what is wrong, the documented exit code, nothing on
+// stdout, and no crash (no "terminate called", no trace, no internal error).
+void ExpectOneLineError(const RunResult& r, int exit_code,
+                        std::initializer_list<std::string_view> needles) {
+  EXPECT_EQ(r.exit_code, exit_code) << "stderr: " << r.err;
+  EXPECT_THAT(r.err, StartsWith("hindsight: error: "));
+  EXPECT_THAT(r.err, EndsWith("\n"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
+  for (const auto needle : needles) EXPECT_THAT(r.err, HasSubstr(std::string(needle)));
+  EXPECT_THAT(r.err, Not(HasSubstr("terminate called")));
+  EXPECT_THAT(r.err, Not(HasSubstr("internal error")));
+  EXPECT_EQ(r.out, "") << "a failed command printed to stdout";
+}
+
+// A score CSV: comment line, header, rows.
+struct Csv {
+  std::string comment;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Column(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  }
+};
+Csv ParseCsv(const std::string& text) {
+  Csv csv;
+  const auto lines = Lines(text);
+  EXPECT_GE(lines.size(), 2u);
+  if (lines.size() < 2) return csv;
+  csv.comment = lines[0];
+  csv.header = Split(lines[1], ',');
+  for (std::size_t i = 2; i < lines.size(); ++i) csv.rows.push_back(Split(lines[i], ','));
+  return csv;
+}
+
+// ---------------------------------------------------------------------------
+// The workflow of the README: example -> score -> mine -> compare.
+
+TEST_F(CliTest, ExampleScoreMineCompareWorkflow) {
+  const RunResult example = RunOk({"example", "--out", "demo.db"});
+  EXPECT_THAT(example.err, HasSubstr("example: wrote 8 scenes to demo.db"));
+  ASSERT_TRUE(fs::exists(Path("demo.db")));
+
+  // score: a table with a header and one row per scene, and the CSV.
+  const RunResult score = RunOk({"score", "demo.db", "--out", "scores.csv"});
+  EXPECT_THAT(score.err, HasSubstr("score: 8 scenes"));
+  EXPECT_THAT(score.err, HasSubstr("table in scores.csv"));
+  const auto table = Lines(score.out);
+  ASSERT_EQ(table.size(), 9u) << score.out;
+  const Csv csv = ParseCsv(ReadFile(Path("scores.csv")));
+  EXPECT_THAT(csv.comment, StartsWith("# hindsight.scores/1 beta=1 min_k=5 trfd_p=0.2 "
+                                      "metrics=grm,rm,ade,fde,trfd source=demo.db"));
+  EXPECT_THAT(csv.header,
+              ElementsAre("scene", "replans", "grm_avg", "grm_wst", "rm_avg", "rm_wst", "ade_avg",
+                          "ade_wst", "minade_avg", "minade_wst", "fde_avg", "fde_wst",
+                          "minfde_avg", "minfde_wst", "trfd_maxq", "trfd_flag"));
+  EXPECT_EQ(Words(table[0]), csv.header) << "printed and written columns differ";
+  ASSERT_EQ(csv.rows.size(), 8u);
+  const std::vector<std::string> ids = StoreSceneIds("demo.db");
+  for (std::size_t i = 0; i < 8; ++i) {
+    const auto cells = Words(table[i + 1]);
+    ASSERT_EQ(cells.size(), csv.header.size()) << table[i + 1];
+    EXPECT_EQ(cells[0], ids[i]) << "rows follow the store's order";
+    EXPECT_EQ(csv.rows[i][0], ids[i]);
+    EXPECT_EQ(cells[1], "21") << "10 s at 0.1 s, a replan every 5 steps: steps 0, 5, ..., 100";
+    ASSERT_EQ(csv.rows[i].size(), csv.header.size());
+  }
+
+  // mine --top 0.25 of 8 scenes: ceil(2) = 2, by grm_avg descending.
+  const int grm = csv.Column("grm_avg");
+  std::vector<std::pair<double, std::string>> by_grm;
+  for (const auto& row : csv.rows) by_grm.emplace_back(-std::stod(row[grm]), row[0]);
+  std::sort(by_grm.begin(), by_grm.end());
+  const RunResult mine = RunOk({"mine", "scores.csv", "--metric", "grm", "--top", "0.25"});
+  const auto mined = Lines(mine.out);
+  ASSERT_EQ(mined.size(), 3u) << mine.out;
+  EXPECT_THAT(Words(mined[0]), ElementsAre("rank", "scene", "grm_avg"));
+  EXPECT_EQ(Words(mined[1])[0], "1");
+  EXPECT_EQ(Words(mined[1])[1], by_grm[0].second);
+  EXPECT_EQ(Words(mined[2])[0], "2");
+  EXPECT_EQ(Words(mined[2])[1], by_grm[1].second);
+  EXPECT_GE(std::stod(Words(mined[1])[2]), std::stod(Words(mined[2])[2]));
+  EXPECT_THAT(mine.err, HasSubstr("mine: 2 of 8 scored scenes by grm_avg (--top 0.25)"));
+
+  // mine --top 2 --out: the same two ids, one per line.
+  RunOk({"mine", "scores.csv", "--top", "2", "--out", "list.txt"});
+  EXPECT_EQ(ReadFile(Path("list.txt")), by_grm[0].second + "\n" + by_grm[1].second + "\n");
+
+  // compare: set sizes, then the overlap matrix with a diagonal of 1.00.
+  const RunResult compare = RunOk({"compare", "scores.csv", "--top", "0.25"});
+  const auto lines = Lines(compare.out);
+  const auto overlap = std::find(lines.begin(), lines.end(), "Overlap |row n col| / |row|");
+  ASSERT_NE(overlap, lines.end()) << compare.out;
+  const std::vector<std::string> metrics{"grm", "rm", "ade", "fde", "minade", "minfde", "trfd"};
+  ASSERT_GT(lines.end() - overlap, 1 + static_cast<long>(metrics.size()));
+  const auto header = Words(*(overlap + 1));
+  ASSERT_EQ(header.size(), metrics.size() + 1);
+  EXPECT_EQ(header[0], "metric");
+  EXPECT_EQ(std::vector<std::string>(header.begin() + 1, header.end()), metrics);
+  // TRFD's set is the flagged scenes, not a --top count (an empty set has "-").
+  std::size_t flagged = 0;
+  for (const auto& row : csv.rows) flagged += row[csv.Column("trfd_flag")] == "1";
+  for (std::size_t i = 0; i < metrics.size(); ++i) {
+    const auto row = Words(*(overlap + 2 + static_cast<long>(i)));
+    ASSERT_EQ(row.size(), metrics.size() + 1);
+    EXPECT_EQ(row[0], metrics[i]);
+    const bool empty = metrics[i] == "trfd" && flagged == 0;
+    EXPECT_EQ(row[i + 1], empty ? "-" : "1.00") << "diagonal of " << metrics[i];
+  }
+  // The set sizes precede the matrix: ceil(0.25 x 8) = 2 for ranking metrics.
+  std::map<std::string, std::string> sizes;
+  for (auto it = lines.begin(); it != overlap; ++it) {
+    const auto words = Words(*it);
+    if (words.size() == 2) sizes[words[0]] = words[1];
+  }
+  for (const auto& m : metrics) {
+    EXPECT_EQ(sizes[m], m == "trfd" ? std::to_string(flagged) : "2") << m;
+  }
+  EXPECT_THAT(compare.out, HasSubstr("Spearman rank correlation"));
+}
+
+TEST_F(CliTest, ScoresTheHandWrittenSceneOfTheDocs) {
+  const std::string scene = SourcePath("docs/examples/minimal_scene.json");
+  const RunResult r = RunOk({"score", scene, "--out", "minimal.json"});
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 2u) << r.out;
+  const auto row = Words(lines[1]);
+  ASSERT_GE(row.size(), 2u);
+  EXPECT_EQ(row[0], "minimal-0001");
+  EXPECT_EQ(row[1], "2");
+  const json scores = json::parse(ReadFile(Path("minimal.json")));
+  EXPECT_EQ(scores.at("format"), "hindsight.scores/1");
+  ASSERT_EQ(scores.at("scenes").size(), 1u);
+  EXPECT_EQ(scores.at("scenes")[0].at("scene"), "minimal-0001");
+}
+
+// ---------------------------------------------------------------------------
+// Getting logs in and out.
+
+TEST_F(CliTest, ExportImportExportIsByteIdentical) {
+  RunOk({"example", "--out", "demo.db", "--scenes", "5"});
+  RunOk({"export", "demo.db", "--out", "a.jsonl"});
+  const RunResult import = RunOk({"import", "a.jsonl", "--store", "b.db"});
+  EXPECT_THAT(import.err, HasSubstr("import: 5 scenes added to b.db, 0 already there"));
+  RunOk({"export", "b.db", "--out", "b.jsonl"});
+  const std::string a = ReadFile(Path("a.jsonl")), b = ReadFile(Path("b.jsonl"));
+  EXPECT_EQ(Lines(a).size(), 5u);
+  EXPECT_TRUE(a == b) << "export -> import -> export changed the bytes";
+  // Standard output (the default --out -) carries the same bytes.
+  EXPECT_TRUE(RunOk({"export", "b.db"}).out == a);
+  // A rerun of the import skips what is there.
+  EXPECT_THAT(RunOk({"import", "a.jsonl", "--store", "b.db"}).err,
+              HasSubstr("0 scenes added to b.db, 5 already there (skipped)"));
+  // The JSON Lines example equals the store's export.
+  RunOk({"example", "--out", "c.jsonl", "--scenes", "5"});
+  EXPECT_TRUE(ReadFile(Path("c.jsonl")) == a);
+}
+
+TEST_F(CliTest, ExportsOneSceneAsASingleJsonDocument) {
+  RunOk({"example", "--out", "demo.db", "--scenes", "4"});
+  RunOk({"export", "demo.db", "--out", "all.jsonl"});
+  const auto all = Lines(ReadFile(Path("all.jsonl")));
+  ASSERT_EQ(all.size(), 4u);
+  const std::string id = json::parse(all[2]).at("scene");
+  const RunResult r = RunOk({"export", "demo.db", "--scene", id, "--out", "one.json"});
+  EXPECT_THAT(r.err, HasSubstr("export: wrote 1 scenes to one.json"));
+  const json one = json::parse(ReadFile(Path("one.json")));
+  EXPECT_EQ(one.at("format"), "hindsight.deployment/1");
+  EXPECT_EQ(one.at("scene"), id);
+  EXPECT_EQ(one, json::parse(all[2]));
+  // ... and it imports back to the same scene, byte for byte.
+  RunOk({"import", "one.json", "--store", "one.db"});
+  EXPECT_EQ(RunOk({"export", "one.db"}).out, all[2] + "\n");
+
+  // A .json output holds exactly one scene; an unknown scene is an error.
+  ExpectOneLineError(Run({"export", "demo.db", "--out", "many.json"}), kInvalidInput,
+                     {"many.json", "4 scenes"});
+  EXPECT_FALSE(fs::exists(Path("many.json")));
+  ExpectOneLineError(Run({"export", "demo.db", "--scene", "no-such-scene", "--out", "x.jsonl"}),
+                     kInvalidInput, {"demo.db", "no-such-scene"});
+}
+
+TEST_F(CliTest, ExampleStoreResumes) {
+  EXPECT_THAT(RunOk({"example", "--out", "s.db", "--scenes", "4"}).err,
+              HasSubstr("example: wrote 4 scenes to s.db\n"));
+  EXPECT_THAT(RunOk({"example", "--out", "s.db", "--scenes", "6"}).err,
+              HasSubstr("example: wrote 2 scenes to s.db (4 already there)"));
+  EXPECT_EQ(StoreSceneIds("s.db").size(), 6u);
+  // The resumed store holds what a fresh run writes.
+  RunOk({"example", "--out", "fresh.db", "--scenes", "6"});
+  EXPECT_TRUE(RunOk({"export", "s.db"}).out == RunOk({"export", "fresh.db"}).out);
+}
+
+TEST_F(CliTest, FailedImportLeavesTheStoreUntouched) {
+  RunOk({"example", "--out", "s.db", "--scenes", "3"});
+  const std::string before_bytes = ReadFile(Path("s.db"));
+  const std::string before = RunOk({"export", "s.db"}).out;
+  ASSERT_EQ(Lines(before).size(), 3u);
+
+  // good.json is a new scene; bad.json breaks a rule found while parsing, and
+  // unknown_reward.json one found only by creating the reward.
+  json good = MinimalScene();
+  WriteFile(Path("good.json"), good.dump());
+  json bad = MinimalScene();
+  bad["scene"] = "bad-0001";
+  bad["replans"][0]["executed"] = 7;
+  WriteFile(Path("bad.json"), bad.dump());
+  json unknown_reward = MinimalScene();
+  unknown_reward["scene"] = "bad-0002";
+  unknown_reward["reward"]["name"] = "no-such-reward";
+  WriteFile(Path("unknown_reward.json"), unknown_reward.dump());
+
+  for (const auto& inputs : std::vector<std::vector<std::string>>{
+           {"good.json", "bad.json"},
+           {"bad.json", "good.json"},
+           {"good.json", "unknown_reward.json"}}) {
+    SCOPED_TRACE(inputs[0] + " " + inputs[1]);
+    const RunResult r = Run({"import", inputs[0], inputs[1], "--store", "s.db"});
+    const bool bad_reward = inputs[1] == "unknown_reward.json";
+    ExpectOneLineError(r, kInvalidInput,
+                       {bad_reward ? "unknown_reward.json" : "bad.json",
+                        bad_reward ? "no-such-reward" : "replans[0].executed = 7"});
+    EXPECT_TRUE(ReadFile(Path("s.db")) == before_bytes) << "the store's bytes changed";
+    EXPECT_EQ(RunOk({"export", "s.db"}).out, before);
+  }
+  // Nor is a missing store created.
+  ExpectOneLineError(Run({"import", "good.json", "bad.json", "--store", "new.db"}), kInvalidInput,
+                     {"bad.json"});
+  EXPECT_FALSE(fs::exists(Path("new.db")));
+
+  // The good file alone goes in.
+  EXPECT_THAT(RunOk({"import", "good.json", "--store", "s.db"}).err,
+              HasSubstr("import: 1 scenes added to s.db"));
+  EXPECT_EQ(StoreSceneIds("s.db").size(), 4u);
+}
+
+// ---------------------------------------------------------------------------
+// Bad input: one line, the file and field named, the documented exit code.
+
+struct BadScene {
+  std::string name;                    // test name suffix
+  std::function<std::string()> text;   // the file's content
+  std::vector<std::string> needles;    // what the one error line must say
+};
+
+std::string Edited(const std::function<void(json&)>& edit) {
+  json scene = MinimalScene();
+  edit(scene);
+  return scene.dump();
+}
+
+std::vector<BadScene> BadScenes() {
+  return {
+      {"WrongFormat",
+       [] { return Edited([](json& s) { s["format"] = "hindsight.deployment/0"; }); },
+       {"format = \"hindsight.deployment/0\"", "must be \"hindsight.deployment/1\""}},
+      {"MissingField", [] { return Edited([](json& s) { s.erase("dt_s"); }); },
+       {"dt_s", "required"}},
+      {"InfiniteNumber",
+       [] {
+         // nlohmann::json cannot write inf: write a marker and replace it.
+         std::string text = Edited([](json& s) { s["states"]["ego"][3][0] = 123456.789; });
+         const auto at = text.find("123456.789");
+         return text.replace(at, std::string("123456.789").size(), "1e999");
+       },
+       {"1e999", "finite"}},
+      {"RaggedCandidates",
+       [] { return Edited([](json& s) { s["replans"][0]["candidates"][1].erase(4); }); },
+       {"replans[0].candidates[1]", "same H"}},
+      {"ExecutedOutOfRange",
+       [] { return Edited([](json& s) { s["replans"][0]["executed"] = 3; }); },
+       {"replans[0].executed = 3", "[0, 3)"}},
+      {"PredictionForUnknownAgent",
+       [] {
+         return Edited([](json& s) {
+           s["replans"][0]["predictions"]["ghost"] = s["replans"][0]["predictions"]["a1"];
+         });
+       },
+       {"replans[0].predictions.ghost", "no agent"}},
+      {"ReplanStepPastTheEnd",
+       [] { return Edited([](json& s) { s["replans"][1]["step"] = 30; }); },
+       {"replans[1].step = 30", "must be < 30"}},
+      {"TwoEgos", [] { return Edited([](json& s) { s["agents"][2]["ego"] = true; }); },
+       {"ego", "exactly one"}},
+      {"TruncatedJson",
+       [] {
+         const std::string text = ReadFile(SourcePath("docs/examples/minimal_scene.json"));
+         return text.substr(0, text.size() / 2);
+       },
+       {"not valid JSON", "line"}},
+  };
+}
+
+void PrintTo(const BadScene& s, std::ostream* os) { *os << s.name; }
+
+class BadSceneTest : public CliTest, public ::testing::WithParamInterface<BadScene> {};
+
+TEST_P(BadSceneTest, ScoreAndImportFailWithOneLine) {
+  WriteFile(Path("bad.json"), GetParam().text());
+  {
+    SCOPED_TRACE("score");
+    const RunResult r = Run({"score", "bad.json"});
+    ExpectOneLineError(r, kInvalidInput, {"bad.json"});
+    for (const auto& needle : GetParam().needles) EXPECT_THAT(r.err, HasSubstr(needle));
+  }
+  {
+    SCOPED_TRACE("import");
+    const RunResult r = Run({"import", "bad.json", "--store", "s.db"});
+    ExpectOneLineError(r, kInvalidInput, {"bad.json"});
+    for (const auto& needle : GetParam().needles) EXPECT_THAT(r.err, HasSubstr(needle));
+    EXPECT_FALSE(fs::exists(Path("s.db")));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cli, BadSceneTest, ::testing::ValuesIn(BadScenes()),
+                         [](const auto& info) { return info.param.name; });
+
+TEST_F(CliTest, NotAStoreIsInvalidInput) {
+  WriteFile(Path("notastore.db"), "this is not an SQLite file\n");
+  ExpectOneLineError(Run({"score", "notastore.db"}), kInvalidInput,
+                     {"notastore.db", "not a hindsight store"});
+  ExpectOneLineError(Run({"export", "notastore.db"}), kInvalidInput,
+                     {"notastore.db", "not a hindsight store"});
+  // An import refuses to write into it, and leaves it alone.
+  WriteFile(Path("good.json"), MinimalScene().dump());
+  ExpectOneLineError(Run({"import", "good.json", "--store", "notastore.db"}), kInvalidInput,
+                     {"notastore.db", "not a hindsight store"});
+  EXPECT_EQ(ReadFile(Path("notastore.db")), "this is not an SQLite file\n");
+}
+
+TEST_F(CliTest, TruncatedStoreIsInvalidInput) {
+  RunOk({"example", "--out", "demo.db", "--scenes", "4"});
+  const auto size = fs::file_size(Path("demo.db"));
+  fs::resize_file(Path("demo.db"), size / 2);
+  ExpectOneLineError(Run({"score", "demo.db"}), kInvalidInput, {"demo.db", "corrupt store"});
+  ExpectOneLineError(Run({"export", "demo.db", "--out", "x.jsonl"}), kInvalidInput,
+                     {"demo.db", "corrupt store"});
+}
+
+TEST_F(CliTest, MissingInputFileIsAnIoError) {
+  ExpectOneLineError(Run({"score", "missing.json"}), kIoError, {"missing.json", "cannot open"});
+  ExpectOneLineError(Run({"score", "missing.db"}), kIoError, {"missing.db"});
+  ExpectOneLineError(Run({"import", "missing.jsonl", "--store", "s.db"}), kIoError,
+                     {"missing.jsonl"});
+  EXPECT_FALSE(fs::exists(Path("s.db")));
+  ExpectOneLineError(Run({"export", "missing.db"}), kIoError, {"missing.db"});
+  ExpectOneLineError(Run({"mine", "missing.csv"}), kIoError, {"missing.csv"});
+  ExpectOneLineError(Run({"compare", "missing.csv"}), kIoError, {"missing.csv"});
+}
+
+// Option values that parse but break a rule are invalid input (exit 3), like
+// a bad file; the message names the option and the value.
+TEST_F(CliTest, BadOptionValuesAreInvalidInput) {
+  const std::string scene = SourcePath("docs/examples/minimal_scene.json");
+  ExpectOneLineError(Run({"score", scene, "--metrics", "grm,nosuch"}), kInvalidInput,
+                     {"--metrics", "nosuch"});
+  ExpectOneLineError(Run({"score", scene, "--beta", "-1"}), kInvalidInput, {"beta = -1"});
+  ExpectOneLineError(Run({"score", scene, "--out", "scores.txt"}), kInvalidInput,
+                     {"scores.txt", ".csv or .json"});
+  ExpectOneLineError(Run({"example", "--out", "x.db", "--candidates", "0"}), kInvalidInput,
+                     {"candidates = 0"});
+  EXPECT_FALSE(fs::exists(Path("x.db")));
+
+  RunOk({"score", scene, "--out", "scores.csv", "--quiet"});
+  for (const std::string top : {"1.0", "0", "-3", "2.5", "abc"}) {
+    SCOPED_TRACE("--top " + top);
+    ExpectOneLineError(Run({"mine", "scores.csv", "--top", top}), kInvalidInput,
+                       {"--top", "'" + top + "'"});
+    ExpectOneLineError(Run({"compare", "scores.csv", "--top", top}), kInvalidInput,
+                       {"--top", "'" + top + "'"});
+  }
+  ExpectOneLineError(Run({"mine", "scores.csv", "--metric", "nosuch"}), kInvalidInput,
+                     {"nosuch", "not a metric"});
+  ExpectOneLineError(Run({"compare", "scores.csv", "--metrics", "grm,nosuch"}), kInvalidInput,
+                     {"nosuch", "not a metric"});
+  // A metric the table was not scored with.
+  RunOk({"score", scene, "--metrics", "ade", "--out", "ade.csv", "--quiet"});
+  ExpectOneLineError(Run({"mine", "ade.csv", "--metric", "grm"}), kInvalidInput,
+                     {"ade.csv", "grm_avg"});
+}
+
+// What CLI11 rejects (unknown option, missing argument, value not of the
+// option's type or set) is a usage error, exit 2, and never a crash.
+TEST_F(CliTest, BadCommandLinesAreUsageErrors) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {},
+           {"nosuch"},
+           {"score"},
+           {"score", "x.db", "--nosuch"},
+           {"score", "x.db", "--threads", "two"},
+           {"mine", "scores.csv", "--aggregate", "median"},
+           {"example"},
+           {"import", "a.json"}}) {
+    std::string joined;
+    for (const auto& a : args) joined += " " + a;
+    SCOPED_TRACE("hindsight" + joined);
+    const RunResult r = Run(args);
+    EXPECT_EQ(r.exit_code, kUsageError) << r.err;
+    EXPECT_THAT(r.err, Not(HasSubstr("terminate called")));
+    EXPECT_FALSE(r.err.empty());
+  }
+}
+
+// Known rough edge (see docs/cli.md "Exit codes"): CLI11's own messages are
+// two lines without the "hindsight: error:" prefix. Enable once main.cc
+// formats ParseErrors like the other errors.
+TEST_F(CliTest, DISABLED_UsageErrorsAreOneLine) {
+  ExpectOneLineError(Run({"score", "x.db", "--nosuch"}), kUsageError, {"--nosuch"});
+}
+
+// Known rough edge: an unregistered reward found while scoring a JSON file
+// names the scene but not the file (scorer.cc creates the reward with the
+// scene id as its only context).
+TEST_F(CliTest, DISABLED_UnknownRewardWhenScoringNamesTheFile) {
+  WriteFile(Path("bad.json"),
+            Edited([](json& s) { s["reward"]["name"] = "no-such-reward"; }));
+  ExpectOneLineError(Run({"score", "bad.json"}), kInvalidInput, {"bad.json", "no-such-reward"});
+}
+
+TEST_F(CliTest, UnknownRewardWhenScoringIsOneLine) {
+  WriteFile(Path("bad.json"),
+            Edited([](json& s) { s["reward"]["name"] = "no-such-reward"; }));
+  ExpectOneLineError(Run({"score", "bad.json"}), kInvalidInput,
+                     {"minimal-0001", "reward.name = \"no-such-reward\""});
+}
+
+// ---------------------------------------------------------------------------
+// Mining rules, on a hand-written table: NaN is never mined nor counted,
+// ties go to the lower scene id, a fraction takes ceil(F x N).
+
+TEST_F(CliTest, MiningRules) {
+  WriteFile(Path("hand.csv"),
+            "# hindsight.scores/1 beta=1 min_k=5 trfd_p=0.2 metrics=grm source=hand\n"
+            "scene,replans,grm_avg,grm_wst\n"
+            "c,1,0.5,0.5\n"
+            "a,1,0.5,0.5\n"
+            "b,1,,\n"
+            "d,1,0.1,0.1\n"
+            "e,1,0.9,0.2\n");
+  auto mined = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args{"mine", "hand.csv", "--out", "ids.txt"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    RunOk(args);
+    return Lines(ReadFile(Path("ids.txt")));
+  };
+  EXPECT_THAT(mined({"--top", "0.5"}), ElementsAre("e", "a"));       // ceil(0.5 x 4) = 2
+  EXPECT_THAT(mined({"--top", "0.6"}), ElementsAre("e", "a", "c"));  // ceil(2.4) = 3
+  EXPECT_THAT(mined({"--top", "0.01"}), ElementsAre("e"));           // at least 1
+  EXPECT_THAT(mined({"--top", "1"}), ElementsAre("e"));
+  EXPECT_THAT(mined({"--top", "10"}), ElementsAre("e", "a", "c", "d"));  // b is NaN
+  EXPECT_THAT(mined({"--top", "2", "--aggregate", "worst"}), ElementsAre("a", "c"));
+  EXPECT_THAT(RunOk({"mine", "hand.csv", "--top", "10"}).err,
+              HasSubstr("mine: 4 of 4 scored scenes by grm_avg (--top 10)"));
+}
+
+// ---------------------------------------------------------------------------
+// Help, progress, threads.
+
+TEST_F(CliTest, HelpOfEverySubcommandListsItsOptions) {
+  const std::map<std::string, std::vector<std::string>> options{
+      {"example",
+       {"--out", "--scenes", "--duration", "--replan-every", "--candidates", "--horizon",
+        "--humans", "--seed", "--threads"}},
+      {"import", {"inputs", "--store", "--replace"}},
+      {"export", {"store", "--out", "--scene"}},
+      {"score",
+       {"inputs", "--metrics", "--beta", "--min-k", "--trfd-p", "--threads", "--exact", "--out",
+        "--steps", "--quiet"}},
+      {"mine", {"scores", "--metric", "--top", "--aggregate", "--out"}},
+      {"compare", {"scores", "--top", "--aggregate", "--metrics"}},
+  };
+  for (const auto& [command, names] : options) {
+    SCOPED_TRACE(command);
+    const RunResult r = RunOk({command, "--help"});
+    EXPECT_THAT(r.out, HasSubstr("Usage:"));
+    for (const auto& name : names) EXPECT_THAT(r.out, HasSubstr(name));
+  }
+  const RunResult top = RunOk({"--help"});
+  for (const auto& [command, names] : options) EXPECT_THAT(top.out, HasSubstr(command));
+  EXPECT_THAT(top.out, HasSubstr("Exit codes: 0 ok, 1 I/O error, 2 usage error, 3 invalid input"));
+  EXPECT_THAT(RunOk({"--version"}).out, StartsWith("hindsight "));
+}
+
+TEST_F(CliTest, ProgressIsQuietWhenStderrIsNotATerminal) {
+  const RunResult example = RunOk({"example", "--out", "demo.db", "--scenes", "4"});
+  const RunResult score = RunOk({"score", "demo.db", "--quiet"});
+  RunOk({"export", "demo.db", "--out", "a.jsonl"});
+  const RunResult import = RunOk({"import", "a.jsonl", "--store", "b.db"});
+  for (const RunResult* r : {&example, &score, &import}) {
+    EXPECT_EQ(r->err.find('\r'), std::string::npos) << r->err;
+    EXPECT_EQ(r->err.find('\033'), std::string::npos) << r->err;
+    EXPECT_EQ(Lines(r->err).size(), 1u) << "only the summary line: " << r->err;
+  }
+  EXPECT_THAT(score.err, StartsWith("score: 4 scenes"));
+  EXPECT_EQ(score.out, "") << "--quiet prints no table";
+}
+
+// With a terminal (a pseudo-terminal from script(1)) the progress line shows.
+TEST_F(CliTest, ProgressShowsOnATerminal) {
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1)";
+  RunOk({"example", "--out", "demo.db", "--scenes", "2"});
+  const std::string inner = ShellQuote(HINDSIGHT_CLI) + " score demo.db --quiet";
+  const std::string command = "cd " + ShellQuote(dir_.string()) + " && script -qc " +
+                              ShellQuote(inner) + " /dev/null > tty.txt 2>&1 </dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const std::string tty = ReadFile(Path("tty.txt"));
+  if (tty.empty()) GTEST_SKIP() << "script(1) produced no output here";
+  EXPECT_THAT(tty, AllOf(HasSubstr("\r\033[Kscore  2/2 scenes"), HasSubstr("done in ")));
+}
+
+TEST_F(CliTest, ScoresDoNotDependOnTheThreadCount) {
+  RunOk({"example", "--out", "demo.db", "--scenes", "6"});
+  RunOk({"score", "demo.db", "--threads", "1", "--out", "a.csv", "--steps", "a_steps.csv",
+         "--quiet"});
+  RunOk({"score", "demo.db", "--threads", "2", "--out", "b.csv", "--steps", "b_steps.csv",
+         "--quiet"});
+  RunOk({"score", "demo.db", "--threads", "3", "--out", "c.json", "--quiet"});
+  RunOk({"score", "demo.db", "--threads", "1", "--out", "d.json", "--quiet"});
+  EXPECT_TRUE(ReadFile(Path("a.csv")) == ReadFile(Path("b.csv")));
+  EXPECT_TRUE(ReadFile(Path("a_steps.csv")) == ReadFile(Path("b_steps.csv")));
+  EXPECT_TRUE(ReadFile(Path("c.json")) == ReadFile(Path("d.json")));
+  EXPECT_EQ(ParseCsv(ReadFile(Path("a.csv"))).rows.size(), 6u);
+  const Csv steps = ParseCsv(ReadFile(Path("a_steps.csv")));
+  EXPECT_THAT(steps.comment, StartsWith("# hindsight.steps/1"));
+  EXPECT_THAT(std::vector<std::string>(steps.header.begin(), steps.header.begin() + 3),
+              ElementsAre("scene", "replan", "step"));
+  EXPECT_EQ(steps.rows.size(), 6u * 21u);
+}
+
+}  // namespace
+}  // namespace hindsight
