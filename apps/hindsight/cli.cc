@@ -27,6 +27,14 @@ void PrintTable(const std::vector<std::string>& header,
   for (const auto& row : rows) print_row(row);
 }
 
+void CheckOutputExtension(const std::string& option, const std::string& path,
+                          const std::vector<std::string>& extensions) {
+  if (path.empty()) return;
+  for (const auto& ext : extensions)
+    if (path.ends_with(ext)) return;
+  throw UsageError(fmt::format("{} {}: must end in {}", option, path, fmt::join(extensions, " or ")));
+}
+
 std::string Cell(double value, int digits) {
   if (std::isnan(value)) return "-";
   return fmt::format("{:.{}f}", value, digits);

@@ -6,9 +6,11 @@
 #include <CLI/CLI.hpp>
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "log/scene_source.h"
 
 namespace hindsight::cli {
@@ -21,6 +23,27 @@ enum ExitCode : int {
   kInvalidInput = 3,  ///< a log, store or score table breaks a rule of its format
   kInternal = 70,     ///< a bug: please report it
 };
+
+/// A bad option value (exit code 2, like any other bad command line).
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs `parse` (which reads an option value and throws InvalidInput when it
+/// is bad) and reports a bad value as a UsageError.
+template <typename F>
+auto ParseOption(F&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const InvalidInput& e) {
+    throw UsageError(e.what());
+  }
+}
+
+/// Throws UsageError unless `path` is empty or ends in one of `extensions`.
+void CheckOutputExtension(const std::string& option, const std::string& path,
+                          const std::vector<std::string>& extensions);
 
 /// Prints a table with a header row and right-aligned columns to stdout.
 void PrintTable(const std::vector<std::string>& header,

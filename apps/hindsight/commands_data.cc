@@ -45,8 +45,13 @@ void AddExampleCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->callback([args] {
     const ExampleOptions& opt = args->options;
-    if (const auto why = opt.Validate(); !why.empty()) ThrowInvalid("example: {}", why);
+    if (const auto why = opt.Validate(); !why.empty()) throw UsageError("example: " + why);
     const bool to_store = !(args->out.ends_with(".jsonl") || args->out.ends_with(".json"));
+    if (args->out.ends_with(".json") && opt.scenes != 1) {
+      throw UsageError(fmt::format(
+          "example: --out {} is a single JSON document but --scenes is {}; use .jsonl or a store",
+          args->out, opt.scenes));
+    }
     const int threads = ResolveThreadCount(args->threads);
     Progress progress("example", static_cast<std::size_t>(opt.scenes), "scenes");
     std::size_t written = 0, skipped = 0;

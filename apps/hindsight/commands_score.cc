@@ -22,11 +22,12 @@ namespace hindsight::cli {
 namespace {
 
 // The score-table column a metric is ranked by. TRFD ranks by its max q.
-std::string RankingColumn(const std::string& metric, const std::string& aggregate) {
+std::string RankingColumn(const std::string& metric, const std::string& aggregate,
+                          const std::string& option = "--metric") {
   if (metric == "trfd") return columns::kTrfdMaxQ;
   static const std::vector<std::string> kRanked{"grm", "rm", "ade", "fde", "minade", "minfde"};
   if (std::find(kRanked.begin(), kRanked.end(), metric) == kRanked.end()) {
-    ThrowInvalid("--metric {}: not a metric (known: grm, rm, ade, fde, minade, minfde, trfd)",
+    ThrowInvalid("{} {}: not a metric (known: grm, rm, ade, fde, minade, minfde, trfd)", option,
                  metric);
   }
   return metric + (aggregate == "worst" ? "_wst" : "_avg");
@@ -63,7 +64,7 @@ void AddScoreCommand(CLI::App& app) {
       "as baselines. Per-scene aggregates: _avg = mean over replans (AvgReg), _wst = worst.");
   cmd->add_option("inputs", args->inputs, "Stores (.db) and/or JSON / JSON Lines files")
       ->required();
-  cmd->add_option("--metrics", args->metrics, "Subset of grm,rm,ade,fde,trfd (or all)")
+  cmd->add_option("--metrics", args->metrics, "Subset of grm,rm,ade,fde,trfd (or all); ade also gives minADE_k, fde minFDE_k")
       ->capture_default_str();
   cmd->add_option("--beta", args->options.beta, "GRM rationality beta (>= 0)")
       ->capture_default_str();
@@ -80,9 +81,11 @@ void AddScoreCommand(CLI::App& app) {
   cmd->add_flag("--quiet", args->quiet, "Do not print the table");
   cmd->callback([args] {
     ScoreOptions opt = args->options;
-    opt.metrics = MetricSet::Parse(args->metrics);
+    opt.metrics = ParseOption([&] { return MetricSet::Parse(args->metrics); });
     opt.keep_steps = !args->steps.empty();
-    if (const auto why = opt.Validate(); !why.empty()) ThrowInvalid("score: {}", why);
+    if (const auto why = opt.Validate(); !why.empty()) throw UsageError("score: " + why);
+    CheckOutputExtension("--out", args->out, {".csv", ".json"});
+    CheckOutputExtension("--steps", args->steps, {".csv", ".json"});
     auto source = OpenSceneSource(args->inputs);
     ScoreTable table;
     StepTable steps;
@@ -136,9 +139,10 @@ void AddMineCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Write the mined scene ids, one per line");
   cmd->callback([args] {
+    const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
+    const std::string column =
+        ParseOption([&] { return RankingColumn(args->metric, args->aggregate, "--metric"); });
     const ScoreTable t = ReadScoreTable(args->scores);
-    const TopSpec top = TopSpec::Parse(args->top);
-    const std::string column = RankingColumn(args->metric, args->aggregate);
     const std::vector<double> score = ColumnValues(t, column, args->scores);
     const auto mined = MineTop(score, t.scenes, top);
     std::vector<std::vector<std::string>> rows;
@@ -176,8 +180,8 @@ void AddCompareCommand(CLI::App& app) {
                   "Which metrics (default: every one the table has, of grm,rm,ade,fde,minade,"
                   "minfde,trfd)");
   cmd->callback([args] {
+    const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
     const ScoreTable t = ReadScoreTable(args->scores);
-    const TopSpec top = TopSpec::Parse(args->top);
     std::vector<std::string> metrics;
     if (args->metrics.empty()) {
       for (const std::string m : {"grm", "rm", "ade", "fde", "minade", "minfde", "trfd"})
@@ -193,6 +197,8 @@ void AddCompareCommand(CLI::App& app) {
         }
       }
     }
+    for (const auto& m : metrics)
+      ParseOption([&] { return RankingColumn(m, args->aggregate, "--metrics"); });
     if (metrics.empty()) ThrowInvalid("compare: {}: no metric columns to compare", args->scores);
     std::vector<FailureSet> sets;
     std::vector<std::vector<double>> scores;

@@ -26,8 +26,15 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? cli::kOk : cli::kUsageError;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::string what = e.what();
+    for (char& c : what)
+      if (c == '\n') c = ' ';
+    std::fprintf(stderr, "hindsight: error: %s (see hindsight --help)\n", what.c_str());
+    return cli::kUsageError;
+  } catch (const cli::UsageError& e) {
+    std::fprintf(stderr, "hindsight: error: %s\n", e.what());
+    return cli::kUsageError;
   } catch (const InvalidInput& e) {
     std::fprintf(stderr, "hindsight: error: %s\n", e.what());
     return cli::kInvalidInput;

@@ -24,6 +24,10 @@ class MultiSource : public SceneSource {
 
   std::size_t size() const override { return entries_.size(); }
   std::string name() const override { return name_; }
+  std::string Origin(std::size_t index) const override {
+    const Entry& e = entries_[index];
+    return e.store >= 0 ? store_paths_[e.store] : memory_origin_[e.memory];
+  }
   void SetWorkers(int workers) override {
     connections_.clear();
     connections_.resize(static_cast<std::size_t>(workers));
@@ -57,6 +61,7 @@ class MultiSource : public SceneSource {
     while (reader.Next(&d)) {
       NoteId(d.scene, path);
       entries_.push_back({-1, d.scene, memory_.size()});
+      memory_origin_.push_back(path);
       memory_.push_back(std::move(d));
     }
     AddName(path);
@@ -78,6 +83,7 @@ class MultiSource : public SceneSource {
   std::vector<Entry> entries_;
   std::vector<std::string> store_paths_;
   std::vector<Deployment> memory_;
+  std::vector<std::string> memory_origin_;  // file of each in-memory scene
   std::vector<std::vector<std::unique_ptr<DeploymentStore>>> connections_;  // [worker][store]
 };
 

@@ -21,6 +21,11 @@ class SceneSource {
   /// `worker` values in [0, workers); calls with the same worker are
   /// sequential. Throws InvalidInput / IoError on bad content.
   virtual Deployment Load(std::size_t index, int worker) = 0;
+  /// Where scene `index` comes from (its file), for messages.
+  virtual std::string Origin(std::size_t index) const {
+    (void)index;
+    return name();
+  }
   /// Prepares for `workers` concurrent workers (e.g. one connection each).
   virtual void SetWorkers(int workers) { (void)workers; }
 };

@@ -136,14 +136,19 @@ std::vector<std::string> StepColumns(const MetricSet& m) {
   return cols;
 }
 
-SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options) {
+SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
+                            const std::string& origin) {
   if (const std::string why = options.Validate(); !why.empty()) ThrowInvalid("score options: {}", why);
   const MetricSet& m = options.metrics;
   SceneScores out;
   out.scene = d.scene;
   const int ego = d.ego_index();
   std::unique_ptr<Reward> reward;
-  if (m.NeedsRewards()) reward = CreateReward(d.reward.name, d.reward.params, d.scene);
+  if (m.NeedsRewards()) {
+    const std::string where = origin.empty() ? fmt::format("scene \"{}\"", d.scene)
+                                             : fmt::format("{}: scene \"{}\"", origin, d.scene);
+    reward = CreateReward(d.reward.name, d.reward.params, where);
+  }
   const LaneLocator lanes = m.NeedsRewards() ? LaneLocator(d.map) : LaneLocator();
 
   std::vector<StepValues> steps(d.replans.size());
@@ -234,7 +239,7 @@ ScoreSummary ScoreScenes(SceneSource& source, const ScoreOptions& options, Score
   std::vector<SceneScores> results(source.size());
   ParallelFor(source.size(), summary.threads, [&](std::size_t i, int worker) {
     const Deployment d = source.Load(i, worker);
-    results[i] = ScoreDeployment(d, options);
+    results[i] = ScoreDeployment(d, options, source.Origin(i));
     if (!options.keep_steps) results[i].step_values.clear();
     if (progress != nullptr) progress->Advance();
   });

@@ -59,8 +59,10 @@ struct SceneScores {
 };
 
 /// Scores one scene. The reward named in the log is created from the
-/// registry. Throws InvalidInput for an unregistered reward or bad options.
-SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options);
+/// registry. Throws InvalidInput for an unregistered reward or bad options;
+/// `origin` (the scene's file, may be empty) prefixes such messages.
+SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
+                            const std::string& origin = "");
 
 /// What ScoreScenes did.
 struct ScoreSummary {

@@ -505,31 +505,33 @@ TEST_F(CliTest, MissingInputFileIsAnIoError) {
   ExpectOneLineError(Run({"compare", "missing.csv"}), kIoError, {"missing.csv"});
 }
 
-// Option values that parse but break a rule are invalid input (exit 3), like
-// a bad file; the message names the option and the value.
-TEST_F(CliTest, BadOptionValuesAreInvalidInput) {
+// Option values that parse but break a rule are usage errors (exit 2), like
+// any bad command line; the message names the option and the value.
+TEST_F(CliTest, BadOptionValuesAreUsageErrors) {
   const std::string scene = SourcePath("docs/examples/minimal_scene.json");
-  ExpectOneLineError(Run({"score", scene, "--metrics", "grm,nosuch"}), kInvalidInput,
+  ExpectOneLineError(Run({"score", scene, "--metrics", "grm,nosuch"}), kUsageError,
                      {"--metrics", "nosuch"});
-  ExpectOneLineError(Run({"score", scene, "--beta", "-1"}), kInvalidInput, {"beta = -1"});
-  ExpectOneLineError(Run({"score", scene, "--out", "scores.txt"}), kInvalidInput,
+  ExpectOneLineError(Run({"score", scene, "--beta", "-1"}), kUsageError, {"beta = -1"});
+  ExpectOneLineError(Run({"score", scene, "--out", "scores.txt"}), kUsageError,
                      {"scores.txt", ".csv or .json"});
-  ExpectOneLineError(Run({"example", "--out", "x.db", "--candidates", "0"}), kInvalidInput,
+  ExpectOneLineError(Run({"example", "--out", "x.db", "--candidates", "0"}), kUsageError,
                      {"candidates = 0"});
   EXPECT_FALSE(fs::exists(Path("x.db")));
 
   RunOk({"score", scene, "--out", "scores.csv", "--quiet"});
   for (const std::string top : {"1.0", "0", "-3", "2.5", "abc"}) {
     SCOPED_TRACE("--top " + top);
-    ExpectOneLineError(Run({"mine", "scores.csv", "--top", top}), kInvalidInput,
+    ExpectOneLineError(Run({"mine", "scores.csv", "--top", top}), kUsageError,
                        {"--top", "'" + top + "'"});
-    ExpectOneLineError(Run({"compare", "scores.csv", "--top", top}), kInvalidInput,
+    ExpectOneLineError(Run({"compare", "scores.csv", "--top", top}), kUsageError,
                        {"--top", "'" + top + "'"});
   }
-  ExpectOneLineError(Run({"mine", "scores.csv", "--metric", "nosuch"}), kInvalidInput,
+  ExpectOneLineError(Run({"mine", "scores.csv", "--metric", "nosuch"}), kUsageError,
                      {"nosuch", "not a metric"});
-  ExpectOneLineError(Run({"compare", "scores.csv", "--metrics", "grm,nosuch"}), kInvalidInput,
-                     {"nosuch", "not a metric"});
+  ExpectOneLineError(Run({"compare", "scores.csv", "--metrics", "grm,nosuch"}), kUsageError,
+                     {"--metrics nosuch", "not a metric"});
+  ExpectOneLineError(Run({"example", "--out", "x.json", "--scenes", "3"}), kUsageError,
+                     {"x.json", "--scenes is 3"});
   // A metric the table was not scored with.
   RunOk({"score", scene, "--metrics", "ade", "--out", "ade.csv", "--quiet"});
   ExpectOneLineError(Run({"mine", "ade.csv", "--metric", "grm"}), kInvalidInput,
@@ -558,17 +560,13 @@ TEST_F(CliTest, BadCommandLinesAreUsageErrors) {
   }
 }
 
-// Known rough edge (see docs/cli.md "Exit codes"): CLI11's own messages are
-// two lines without the "hindsight: error:" prefix. Enable once main.cc
-// formats ParseErrors like the other errors.
-TEST_F(CliTest, DISABLED_UsageErrorsAreOneLine) {
+// CLI11's own messages are reformatted as one line with the usual prefix.
+TEST_F(CliTest, UsageErrorsAreOneLine) {
   ExpectOneLineError(Run({"score", "x.db", "--nosuch"}), kUsageError, {"--nosuch"});
 }
 
-// Known rough edge: an unregistered reward found while scoring a JSON file
-// names the scene but not the file (scorer.cc creates the reward with the
-// scene id as its only context).
-TEST_F(CliTest, DISABLED_UnknownRewardWhenScoringNamesTheFile) {
+// An unregistered reward found while scoring names the file and the scene.
+TEST_F(CliTest, UnknownRewardWhenScoringNamesTheFile) {
   WriteFile(Path("bad.json"),
             Edited([](json& s) { s["reward"]["name"] = "no-such-reward"; }));
   ExpectOneLineError(Run({"score", "bad.json"}), kInvalidInput, {"bad.json", "no-such-reward"});
