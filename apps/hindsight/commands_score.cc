@@ -45,6 +45,15 @@ std::vector<double> ColumnValues(const ScoreTable& t, const std::string& column,
   return v;
 }
 
+// The options `mine` and `compare` share: the score table, --top, --aggregate.
+void AddScoresInput(CLI::App* cmd, std::string* scores, std::string* top, std::string* aggregate) {
+  cmd->add_option("scores", *scores, "Score table from `hindsight score --out`")->required();
+  cmd->add_option("--top", *top, "Fraction in (0, 1) or count >= 1")->capture_default_str();
+  cmd->add_option("--aggregate", *aggregate, "mean (AvgReg) or worst (WstReg)")
+      ->check(CLI::IsMember({"mean", "worst"}))
+      ->capture_default_str();
+}
+
 }  // namespace
 
 void AddScoreCommand(CLI::App& app) {
@@ -130,12 +139,8 @@ void AddMineCommand(CLI::App& app) {
       "The failure set: the scenes with the highest score of a metric (ties by scene id).\n"
       "--top F (0 < F < 1) takes ceil(F x N) scenes, --top N (an integer) takes N.\n"
       "Scenes where the metric has no value (e.g. ADE without predictions) are never mined.");
-  cmd->add_option("scores", args->scores, "Score table from `hindsight score --out`")->required();
+  AddScoresInput(cmd, &args->scores, &args->top, &args->aggregate);
   cmd->add_option("--metric", args->metric, "grm, rm, ade, fde, minade, minfde or trfd")
-      ->capture_default_str();
-  cmd->add_option("--top", args->top, "Fraction in (0, 1) or count >= 1")->capture_default_str();
-  cmd->add_option("--aggregate", args->aggregate, "mean (AvgReg) or worst (WstReg)")
-      ->check(CLI::IsMember({"mean", "worst"}))
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Write the mined scene ids, one per line");
   cmd->callback([args] {
@@ -171,11 +176,7 @@ void AddCompareCommand(CLI::App& app) {
       "Compare metrics: the overlap |A n B| / |A| of their failure sets (row A, column B) and\n"
       "the Spearman rank correlation of their scene scores. Ranking metrics take their --top\n"
       "scenes; TRFD's set is the scenes it flags (it labels, it does not rank).");
-  cmd->add_option("scores", args->scores, "Score table from `hindsight score --out`")->required();
-  cmd->add_option("--top", args->top, "Fraction in (0, 1) or count >= 1")->capture_default_str();
-  cmd->add_option("--aggregate", args->aggregate, "mean (AvgReg) or worst (WstReg)")
-      ->check(CLI::IsMember({"mean", "worst"}))
-      ->capture_default_str();
+  AddScoresInput(cmd, &args->scores, &args->top, &args->aggregate);
   cmd->add_option("--metrics", args->metrics,
                   "Which metrics (default: every one the table has, of grm,rm,ade,fde,minade,"
                   "minfde,trfd)");

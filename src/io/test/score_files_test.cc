@@ -10,8 +10,12 @@
 
 #include "core/error.h"
 
+#include "core/test/error_of.h"
+
 namespace hindsight {
 namespace {
+
+using testing::ErrorOf;
 
 using ::testing::HasSubstr;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -33,15 +37,6 @@ StepTable SmallSteps() {
   t.step = {5, 15, 5};
   t.values = {0.25, kNaN, 1.0 / 7.0, 2.5, -0.0, 3};
   return t;
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(ScoreFilesTest, CsvHasTheDocumentedShape) {

@@ -13,8 +13,12 @@
 #include "io/deployment_json.h"
 #include "log/test/small_deployment.h"
 
+#include "core/test/error_of.h"
+
 namespace hindsight {
 namespace {
+
+using testing::ErrorOf;
 
 using ::testing::HasSubstr;
 using testing::SmallDeployment;
@@ -31,15 +35,6 @@ class StoreTest : public ::testing::Test {
     path_ = dir_ / "scenes.db";
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::string ErrorOf(const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
-  }
 
   std::filesystem::path dir_, path_;
 };
