@@ -84,6 +84,9 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
     nx_ = cells_along(span_x);
     ny_ = cells_along(span_y);
   }
+  // Lists also hold segments up to kSlackM beyond the bound, so that a point
+  // rounded into a neighbouring cell is still answered exactly.
+  constexpr double kSlackM = 1e-6;
   const std::size_t num_segments = segments_.size();
   const std::size_t num_cells = static_cast<std::size_t>(nx_ * ny_);
   // Each segment only looks at the cells within `reach` of its bounding box.
@@ -130,12 +133,13 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
         if (!(upper[c] <= reach)) continue;
         const double cx0 = origin_x_ + cx * cell_m_, cy0 = origin_y_ + cy * cell_m_;
         if (RectRectDistance(cx0, cy0, cx0 + cell_m_, cy0 + cell_m_, box[4 * s], box[4 * s + 1],
-                             box[4 * s + 2], box[4 * s + 3]) <= upper[c]) {
+                             box[4 * s + 2], box[4 * s + 3]) <= upper[c] + kSlackM) {
           lists[c].push_back(static_cast<int>(s));
         }
       }
     }
   }
+  inv_cell_m_ = 1.0 / cell_m_;
   cell_start_.assign(num_cells + 1, 0);
   cell_scan_.assign(num_cells, 0);
   for (std::size_t c = 0; c < num_cells; ++c) {
@@ -162,8 +166,10 @@ PolylineIndex::Nearest PolylineIndex::QueryBruteForce(const Point2& p) const {
 
 PolylineIndex::Nearest PolylineIndex::Query(const Point2& p) const {
   if (segments_.empty()) return {};
-  const double fx = std::floor((p.x_m - origin_x_) / cell_m_);
-  const double fy = std::floor((p.y_m - origin_y_) / cell_m_);
+  // Multiplying by the inverse may put a point within rounding of a cell
+  // border into the neighbouring cell: the lists carry a slack for that.
+  const double fx = (p.x_m - origin_x_) * inv_cell_m_;
+  const double fy = (p.y_m - origin_y_) * inv_cell_m_;
   if (!(fx >= 0 && fy >= 0 && fx < static_cast<double>(nx_) && fy < static_cast<double>(ny_))) {
     return QueryBruteForce(p);  // outside the grid (or not finite)
   }

@@ -43,7 +43,7 @@ class PolylineIndex {
   /// `cell_m` is the grid spacing (m), coarsened automatically for very large
   /// sets; `margin_m` how far beyond the polylines the grid reaches.
   explicit PolylineIndex(std::vector<std::vector<Point2>> polylines, double cell_m = 1.5,
-                         double margin_m = 12.0);
+                         double margin_m = 8.0);
 
   Nearest Query(const Point2& p) const;
   /// Reference answer by scanning every segment (tests and oracles).
@@ -56,7 +56,8 @@ class PolylineIndex {
     int polyline;
   };
   std::vector<Segment> segments_;
-  double cell_m_ = 4.0;
+  double cell_m_ = 1.5;
+  double inv_cell_m_ = 1.0 / 1.5;
   double origin_x_ = 0.0, origin_y_ = 0.0;
   long nx_ = 0, ny_ = 0;
   std::vector<std::size_t> cell_start_;  // CSR: cell c -> [start[c], start[c+1]) in cell_segments_

@@ -141,22 +141,27 @@ void TppReward::Evaluate(const RewardContext& ctx, std::span<const State> candid
   const double e_hl = 0.5 * ctx.ego_size.length_m, e_hw = 0.5 * ctx.ego_size.width_m;
   const double e_radius = std::hypot(e_hl, e_hw);
 
-  // Skipping rule. For boxes with centres Δ apart, d >= |Δ|/√2 - R_e - R_j
-  // (R the circumradii): each of the ego's two axes bounds d by |Δ·u| - R_e -
-  // R_j and one of them carries at least |Δ|/√2. Past d_cut the kernel is below
-  // ε = 1e-9 / (w_collision · M), so all skipped pairs together move a reward by
-  // at most 1e-9.
+  // Skipping rule. On the other box's own axes v1, v2 the gap is at least
+  //   d >= max(|Δ·v1| - hl_j, |Δ·v2| - hw_j) - R_e
+  // (two of the four separating-axis terms, with the ego's projected
+  // half-extent bounded by its circumradius R_e). Past d_cut the kernel is
+  // below ε = 1e-18 / (w_collision · M), so all skipped pairs together move a
+  // reward by at most 1e-18: below the float64 resolution of any reward of
+  // magnitude >= 1e-2, so in practice the fast and exact rewards are the same
+  // numbers and discontinuous scores (TRFD's strict ">", the argmax) agree
+  // too. The bound needs no trigonometry of the candidate.
   const std::size_t num_others = ctx.others.size();
   const bool use_collision = params_.w_collision != 0.0 && num_others > 0;
   double d_cut = std::numeric_limits<double>::infinity();
   if (use_collision && kappa > 0) {
-    const double eps = 1e-9 / (std::abs(params_.w_collision) * static_cast<double>(num_others));
+    const double eps = 1e-18 / (std::abs(params_.w_collision) * static_cast<double>(num_others));
     d_cut = std::log(1.0 / eps) / kappa;
   }
   // Observed other boxes per step, structure of arrays: [h][i].
   struct OtherBox {
-    double x, y, c, s, hl, hw, skip_r2;
+    double x, y, c, s, hl, hw;
   };
+  const double skip_beyond = d_cut + e_radius;  // infinite when nothing may be skipped
   std::vector<std::size_t> start(static_cast<std::size_t>(H) + 1, 0);
   std::vector<OtherBox> boxes;
   if (use_collision) {
@@ -165,11 +170,8 @@ void TppReward::Evaluate(const RewardContext& ctx, std::span<const State> candid
       for (const auto& o : ctx.others) {
         if (!o.observed[h]) continue;
         const State& st = o.states[h];
-        const double hl = 0.5 * o.size.length_m, hw = 0.5 * o.size.width_m;
-        const double reach = std::numbers::sqrt2 * (d_cut + e_radius + std::hypot(hl, hw));
-        boxes.push_back({st.x_m, st.y_m, std::cos(st.heading_rad), std::sin(st.heading_rad), hl,
-                         hw, std::isfinite(reach) ? reach * reach
-                                                  : std::numeric_limits<double>::infinity()});
+        boxes.push_back({st.x_m, st.y_m, std::cos(st.heading_rad), std::sin(st.heading_rad),
+                         0.5 * o.size.length_m, 0.5 * o.size.width_m});
       }
       start[h + 1] = boxes.size();
     }
@@ -187,7 +189,9 @@ void TppReward::Evaluate(const RewardContext& ctx, std::span<const State> candid
         for (std::size_t i = start[h]; i < start[h + 1]; ++i) {
           const OtherBox& b = boxes[i];
           const double dx = b.x - eh.x_m, dy = b.y - eh.y_m;
-          if (dx * dx + dy * dy > b.skip_r2) continue;
+          const double along = std::abs(dx * b.c + dy * b.s) - b.hl;
+          const double across = std::abs(dy * b.c - dx * b.s) - b.hw;
+          if ((along > across ? along : across) > skip_beyond) continue;
           if (!have_trig) {
             ec = std::cos(eh.heading_rad);
             es = std::sin(eh.heading_rad);

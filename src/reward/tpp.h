@@ -46,7 +46,7 @@ class TppReward final : public Reward {
 
   /// Fast evaluation: float64 throughout, but agent/step pairs whose boxes
   /// are provably so far apart that σ(-κ·d) is negligible are skipped; the
-  /// skipped mass is bounded so that no reward moves by more than 1e-8 from
+  /// skipped mass is bounded so that no reward moves by more than 1e-18 from
   /// EvaluateExact (DESIGN §4.2 allows 1e-5 relative).
   void Evaluate(const RewardContext& ctx, std::span<const State> candidates,
                 std::span<double> rewards) const override;

@@ -161,7 +161,7 @@ TEST(TppRewardTest, FastEvaluationMatchesExactOnRandomTraffic) {
     reward.EvaluateExact(ctx, cands, exact);
     for (int k = 0; k < K; ++k) worst = std::max(worst, std::abs(fast[k] - exact[k]));
   }
-  EXPECT_LE(worst, 1e-9);
+  EXPECT_LE(worst, 1e-12);  // skipped mass <= 1e-18: only summation order differs
 }
 
 TEST(RewardRegistryTest, CreatesTppAndRejectsUnknownNames) {
