@@ -97,7 +97,9 @@ TEST(SeparatingAxisGapTest, MatchesBruteForceAndPolygonOverlapOnRandomBoxes) {
     ASSERT_NEAR(d, SeparatingAxisGap(b, a), 1e-9) << i;
     const bool overlap = PolygonsOverlap(a, b);
     overlapping += overlap;
-    if (std::abs(d) > 1e-9) ASSERT_EQ(d < 0, overlap) << i << " d=" << d;
+    if (std::abs(d) > 1e-9) {
+      ASSERT_EQ(d < 0, overlap) << i << " d=" << d;
+    }
   }
   EXPECT_GT(overlapping, 1000);  // both signs were exercised
 }
