@@ -86,10 +86,9 @@ void BM_TppReplan(benchmark::State& state) {
   const LaneLocator lanes(d.map);
   std::vector<AgentFuture> others;
   for (std::size_t j = 1; j < d.agents.size(); ++j) {
-    AgentFuture f{d.agents[j].size, std::vector<State>(r.horizon), std::vector<std::uint8_t>(r.horizon)};
-    for (int h = 0; h < r.horizon; ++h)
-      if (d.agents[j].ObservedAt(r.step + h + 1)) f.states[h] = d.agents[j].rows[r.step + h + 1], f.observed[h] = 1;
-    others.push_back(f);
+    AgentFuture& f = others.emplace_back();
+    f.size = d.agents[j].size;
+    d.agents[j].Window(r.step + 1, r.horizon, &f.states, &f.observed);
   }
   const RewardContext ctx{d.agents[0].rows[r.step], d.agents[0].size, d.dt_s, r.horizon, others, &lanes};
   TppReward reward{TppParams{}};

@@ -53,6 +53,20 @@ struct Agent {
   bool ObservedAt(std::int64_t step) const {
     return step >= 0 && static_cast<std::size_t>(step) < rows.size() && observed[step] != 0;
   }
+  /// The observed window of `count` steps starting at `first_step` (for a
+  /// replan's horizon: first_step = step + 1): (*states)[i] is the row at
+  /// first_step + i, (*mask)[i] == 1 where observed (unobserved rows are zero).
+  void Window(std::int64_t first_step, int count, std::vector<State>* states,
+              std::vector<std::uint8_t>* mask) const {
+    states->assign(static_cast<std::size_t>(count), State{});
+    mask->assign(static_cast<std::size_t>(count), 0);
+    for (int i = 0; i < count; ++i) {
+      if (ObservedAt(first_step + i)) {
+        (*states)[i] = rows[first_step + i];
+        (*mask)[i] = 1;
+      }
+    }
+  }
   bool operator==(const Agent&) const = default;
 };
 

@@ -29,25 +29,16 @@ struct StepValues {
   double trfd_q = kNaN, trfd_flag = kNaN;
 };
 
-// The observed futures of every non-ego agent over a replan's horizon.
+// The observed futures of every non-ego agent over a replan's horizon: row h
+// is the agent's state at step + h + 1, like the candidates' rows.
 std::vector<AgentFuture> ObservedFutures(const Deployment& d, const Replan& r, int ego) {
   std::vector<AgentFuture> futures;
   futures.reserve(d.agents.size());
   for (int j = 0; j < static_cast<int>(d.agents.size()); ++j) {
     if (j == ego) continue;
-    const Agent& a = d.agents[j];
-    AgentFuture f;
-    f.size = a.size;
-    f.states.resize(r.horizon);
-    f.observed.assign(r.horizon, 0);
-    for (int h = 0; h < r.horizon; ++h) {
-      const std::int64_t step = r.step + h + 1;
-      if (a.ObservedAt(step)) {
-        f.states[h] = a.rows[step];
-        f.observed[h] = 1;
-      }
-    }
-    futures.push_back(std::move(f));
+    AgentFuture& f = futures.emplace_back();
+    f.size = d.agents[j].size;
+    d.agents[j].Window(r.step + 1, r.horizon, &f.states, &f.observed);
   }
   return futures;
 }
@@ -56,15 +47,12 @@ std::vector<AgentFuture> ObservedFutures(const Deployment& d, const Replan& r, i
 // row in the horizon (DESIGN §4.3); nullopt when none has.
 std::optional<DisplacementErrors> ReplanDisplacement(const Deployment& d, const Replan& r, int k) {
   std::vector<DisplacementErrors> per_human;
+  std::vector<State> states;
+  std::vector<std::uint8_t> mask;
   std::vector<Point2> observed(r.horizon);
-  std::vector<std::uint8_t> mask(r.horizon);
   for (const HumanPrediction& p : r.predictions) {
-    const Agent& a = d.agents[p.agent];
-    for (int h = 0; h < r.horizon; ++h) {
-      const std::int64_t step = r.step + h + 1;
-      mask[h] = a.ObservedAt(step) ? 1 : 0;
-      observed[h] = mask[h] ? a.rows[step].position() : Point2{};
-    }
+    d.agents[p.agent].Window(r.step + 1, r.horizon, &states, &mask);
+    for (int h = 0; h < r.horizon; ++h) observed[h] = states[h].position();
     const auto errors = ComputeDisplacement(p.modes, p.probs, observed, mask, k);
     if (errors) per_human.push_back(errors->errors);
   }

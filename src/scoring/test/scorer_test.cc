@@ -90,6 +90,46 @@ TEST(ScorerTest, ScoresAgainstTheObservedFutureNotThePrediction) {
   EXPECT_EQ(s.evaluations, 3u * 10u * 1u);
 }
 
+// Candidate row h is the ego at step + h + 1 (DESIGN §4.1) and is scored
+// against the humans' observed rows at the same steps. A human closing in at
+// 2 m per step makes a one-row shift change the collision term a lot.
+TEST(ScorerTest, CandidateRowsMeetTheObservedRowsOfTheSameSteps) {
+  Deployment d;
+  d.scene = "approach";
+  d.reward = {"tpp", {}};
+  Agent ego{"ego", "vehicle", {4.0, 2.0}, true, {}, {}};
+  Agent human{"a1", "vehicle", {4.0, 2.0}, false, {}, {}};
+  for (int s = 0; s < 30; ++s) {
+    ego.rows.push_back({0, 0, 0, 0}), ego.observed.push_back(1);
+    human.rows.push_back({30.0 - 2.0 * s, 0, 0, 0}), human.observed.push_back(1);
+  }
+  d.agents = {ego, human};
+  Replan r;
+  r.step = 7;
+  r.num_candidates = 1;
+  r.horizon = 8;
+  r.candidates.assign(8, State{0, 0, 0, 0});
+  r.executed = 0;
+  d.replans.push_back(r);
+  ScoreOptions opt;
+  opt.keep_steps = true;
+  opt.metrics = MetricSet::Parse("rm");
+  const SceneScores s = ScoreDeployment(d, opt);
+  ASSERT_EQ(StepColumns(opt.metrics)[1], "r_exec");
+  const double r_exec = s.step_values[1];
+
+  // The same reward from the human's rows at steps 8..15, written out by hand,
+  // and from the rows one step early (what an off-by-one would use).
+  auto reward_from = [&](int first_step) {
+    AgentFuture f{{4.0, 2.0}, {}, std::vector<std::uint8_t>(8, 1)};
+    for (int h = 0; h < 8; ++h) f.states.push_back({30.0 - 2.0 * (first_step + h), 0, 0, 0});
+    const RewardContext ctx{ego.rows[7], {4.0, 2.0}, 0.1, 8, std::span(&f, 1), nullptr};
+    return TppReward(TppParams{}).Terms(ctx, r.candidates).reward;
+  };
+  EXPECT_NEAR(r_exec, reward_from(8), 1e-12);
+  EXPECT_GT(std::abs(reward_from(8) - reward_from(7)), 0.1);
+}
+
 TEST(ScorerTest, HorizonPastTheEndAndUnobservedHumanAreScored) {
   // The human is observed for 3 rows only: rows 1, 2 of the horizon.
   const Deployment d = SmallScene(3);
