@@ -22,9 +22,14 @@ void ParallelFor(std::size_t count, int threads,
     for (std::size_t i = 0; i < count; ++i) body(i, 0);
     return;
   }
+  // Indices are handed out in increasing order, so when index i fails every
+  // index below i has been handed out already and runs to completion; no
+  // index above it is started. The error reported is that of the lowest
+  // failing index: the same whatever the thread count.
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::exception_ptr first_error;
+  std::size_t first_error_index = count;
   std::mutex error_mutex;
   auto work = [&](int worker) {
     while (!failed.load(std::memory_order_relaxed)) {
@@ -34,7 +39,10 @@ void ParallelFor(std::size_t count, int threads,
         body(i, worker);
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
-        if (!first_error) first_error = std::current_exception();
+        if (i < first_error_index) {
+          first_error_index = i;
+          first_error = std::current_exception();
+        }
         failed = true;
       }
     }

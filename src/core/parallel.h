@@ -13,9 +13,10 @@ int ResolveThreadCount(int requested);
 
 /// Calls `body(index, worker)` for every index in [0, count) on `threads`
 /// workers (worker in [0, threads)). Indices are handed out in increasing
-/// order; each index runs exactly once. The first exception thrown by a body
-/// stops the hand-out of new indices and is rethrown on the calling thread
-/// after every worker has finished.
+/// order; each index runs at most once. An exception thrown by a body stops
+/// the hand-out of new indices; once every worker has finished, the
+/// exception of the lowest failing index is rethrown on the calling thread
+/// (the same one whatever the thread count).
 void ParallelFor(std::size_t count, int threads,
                  const std::function<void(std::size_t index, int worker)>& body);
 

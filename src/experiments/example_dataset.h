@@ -9,7 +9,9 @@
 // predicted modes per human (keep going, brake, change lane) and executed by
 // expected reward. The predictor is usually right and is wrong exactly when a
 // human starts a manoeuvre it gave little probability, which is what makes
-// some scenes high-regret and most low.
+// some scenes high-regret and most low. `predicted_rewards` (for TRFD) are
+// 20 equally weighted joint samples, shared among the joint modes in
+// proportion to their probability.
 #pragma once
 
 #include <cstdint>

@@ -79,7 +79,7 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
   ny_ = cells_along(span_y);
   // Keep the grid modest for very spread-out sets: coarser cells only make the
   // per-cell lists longer, never the answer wrong.
-  while (static_cast<double>(nx_) * static_cast<double>(ny_) > 4e6) {
+  while (static_cast<double>(nx_) * static_cast<double>(ny_) > 2.5e5) {
     cell_m_ *= 2;
     nx_ = cells_along(span_x);
     ny_ = cells_along(span_y);

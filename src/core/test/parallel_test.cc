@@ -34,6 +34,19 @@ TEST(ParallelForTest, RethrowsTheBodysException) {
                InvalidInput);
 }
 
+TEST(ParallelForTest, ReportsTheLowestFailingIndexWhateverTheThreadCount) {
+  for (int threads : {1, 2, 4}) {
+    try {
+      ParallelFor(200, threads, [](std::size_t i, int) {
+        if (i == 150 || i == 60 || i == 61) ThrowInvalid("index {}", i);
+      });
+      FAIL();
+    } catch (const InvalidInput& e) {
+      EXPECT_STREQ(e.what(), "index 60") << threads;
+    }
+  }
+}
+
 TEST(ParallelForTest, ResolvesAutomaticThreadCount) {
   EXPECT_GE(ResolveThreadCount(0), 1);
   EXPECT_EQ(ResolveThreadCount(3), 3);
