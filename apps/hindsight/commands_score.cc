@@ -1,8 +1,6 @@
 // `hindsight score`, `mine`, `compare`: the metrics over logs, and their failure sets.
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -13,36 +11,35 @@
 #include "core/progress.h"
 #include "io/scene_sources.h"
 #include "io/score_files.h"
-#include "metrics/mining.h"
-#include "metrics/overlap.h"
+#include "metrics/failure_sets.h"
 #include "metrics/score_table.h"
 #include "scoring/scorer.h"
 
 namespace hindsight::cli {
 namespace {
 
-// The score-table column a metric is ranked by. TRFD ranks by its max q.
-std::string RankingColumn(const std::string& metric, const std::string& aggregate,
-                          const std::string& option = "--metric") {
-  if (metric == "trfd") return columns::kTrfdMaxQ;
-  static const std::vector<std::string> kRanked{"grm", "rm", "ade", "fde", "minade", "minfde"};
-  if (std::find(kRanked.begin(), kRanked.end(), metric) == kRanked.end()) {
-    ThrowInvalid("{} {}: not a metric (known: grm, rm, ade, fde, minade, minfde, trfd)", option,
-                 metric);
-  }
-  return metric + (aggregate == "worst" ? "_wst" : "_avg");
+// Runs `parse` on the value of `option`; a bad value is a usage error whose
+// message starts with the option ("--metric nosuch: not a metric ...").
+template <typename F>
+auto ParseOptionValue(const std::string& option, F&& parse) -> decltype(parse()) {
+  return ParseOption([&] {
+    try {
+      return parse();
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(fmt::format("{} {}", option, e.what()));
+    }
+  });
 }
 
-std::vector<double> ColumnValues(const ScoreTable& t, const std::string& column,
-                                 const std::string& source) {
-  const int c = t.FindColumn(column);
-  if (c < 0) {
-    ThrowInvalid("{}: has no column {} (it has: {}); score with the metric first", source, column,
-                 fmt::join(t.columns, ", "));
+// Runs `f` on the score table read from `path`; its InvalidInput errors
+// (e.g. a missing column) name the file.
+template <typename F>
+auto OnTable(const std::string& path, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(fmt::format("{}: {}", path, e.what()));
   }
-  std::vector<double> v(t.scenes.size());
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = t.at(i, c);
-  return v;
 }
 
 // The options `mine` and `compare` share: the score table, --top, --aggregate.
@@ -73,7 +70,8 @@ void AddScoreCommand(CLI::App& app) {
       "as baselines. Per-scene aggregates: _avg = mean over replans (AvgReg), _wst = worst.");
   cmd->add_option("inputs", args->inputs, "Stores (.db) and/or JSON / JSON Lines files")
       ->required();
-  cmd->add_option("--metrics", args->metrics, "Subset of grm,rm,ade,fde,trfd (or all); ade also gives minADE_k, fde minFDE_k")
+  cmd->add_option("--metrics", args->metrics,
+                  "Subset of grm,rm,ade,fde,trfd (or all); ade also gives minADE_k, fde minFDE_k")
       ->capture_default_str();
   cmd->add_option("--beta", args->options.beta, "GRM rationality beta (>= 0)")
       ->capture_default_str();
@@ -145,22 +143,24 @@ void AddMineCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "Write the mined scene ids, one per line");
   cmd->callback([args] {
     const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
-    const std::string column =
-        ParseOption([&] { return RankingColumn(args->metric, args->aggregate, "--metric"); });
+    const Aggregate aggregate =
+        ParseOptionValue("--aggregate", [&] { return ParseAggregate(args->aggregate); });
+    ParseOptionValue("--metric", [&] { return RankingColumn(args->metric, aggregate); });
     const ScoreTable t = ReadScoreTable(args->scores);
-    const std::vector<double> score = ColumnValues(t, column, args->scores);
-    const auto mined = MineTop(score, t.scenes, top);
+    const MineResult mined =
+        OnTable(args->scores, [&] { return MineTable(t, args->metric, top, aggregate); });
     std::vector<std::vector<std::string>> rows;
-    for (std::size_t r = 0; r < mined.size(); ++r)
-      rows.push_back({fmt::format("{}", r + 1), t.scenes[mined[r]], Cell(score[mined[r]])});
-    PrintTable({"rank", "scene", column}, rows);
-    const auto scored = std::count_if(score.begin(), score.end(), [](double v) { return !std::isnan(v); });
-    std::fprintf(stderr, "mine: %zu of %zu scored scenes by %s (--top %s)\n", mined.size(),
-                 static_cast<std::size_t>(scored), column.c_str(), args->top.c_str());
+    for (std::size_t r = 0; r < mined.scenes.size(); ++r) {
+      const MinedScene& m = mined.scenes[r];
+      rows.push_back({fmt::format("{}", r + 1), t.scenes[m.index], Cell(m.score)});
+    }
+    PrintTable({"rank", "scene", mined.column}, rows);
+    std::fprintf(stderr, "mine: %zu of %zu scored scenes by %s (--top %s)\n", mined.scenes.size(),
+                 mined.num_scored, mined.column.c_str(), args->top.c_str());
     if (!args->out.empty()) {
       std::ofstream out(args->out, std::ios::trunc);
       if (!out) ThrowIo("{}: cannot write", args->out);
-      for (auto i : mined) out << t.scenes[i] << '\n';
+      for (const MinedScene& m : mined.scenes) out << t.scenes[m.index] << '\n';
       if (!out.flush()) ThrowIo("{}: write failed", args->out);
     }
   });
@@ -182,36 +182,17 @@ void AddCompareCommand(CLI::App& app) {
                   "minfde,trfd)");
   cmd->callback([args] {
     const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
+    const Aggregate aggregate =
+        ParseOptionValue("--aggregate", [&] { return ParseAggregate(args->aggregate); });
+    std::vector<std::string> metrics =
+        ParseOptionValue("--metrics", [&] { return ParseMetricList(args->metrics); });
     const ScoreTable t = ReadScoreTable(args->scores);
-    std::vector<std::string> metrics;
-    if (args->metrics.empty()) {
-      for (const std::string m : {"grm", "rm", "ade", "fde", "minade", "minfde", "trfd"})
-        if (t.FindColumn(RankingColumn(m, args->aggregate)) >= 0) metrics.push_back(m);
-    } else {
-      std::string item;
-      for (char ch : args->metrics + ",") {
-        if (ch == ',') {
-          if (!item.empty()) metrics.push_back(item);
-          item.clear();
-        } else if (ch != ' ') {
-          item += ch;
-        }
-      }
-    }
-    for (const auto& m : metrics)
-      ParseOption([&] { return RankingColumn(m, args->aggregate, "--metrics"); });
+    if (args->metrics.empty()) metrics = AvailableMetrics(t, aggregate);
     if (metrics.empty()) ThrowInvalid("compare: {}: no metric columns to compare", args->scores);
-    std::vector<FailureSet> sets;
-    std::vector<std::vector<double>> scores;
-    for (const auto& m : metrics) {
-      const std::string column = RankingColumn(m, args->aggregate);
-      scores.push_back(ColumnValues(t, column, args->scores));
-      if (m == "trfd") {
-        sets.push_back({m, MineFlagged(ColumnValues(t, columns::kTrfdFlag, args->scores))});
-      } else {
-        sets.push_back({m, MineTop(scores.back(), t.scenes, top)});
-      }
-    }
+    const std::vector<FailureSet> sets =
+        OnTable(args->scores, [&] { return BuildFailureSets(t, metrics, top, aggregate); });
+    const CorrelationMatrix spearman =
+        OnTable(args->scores, [&] { return RankCorrelationMatrix(t, metrics, aggregate); });
     const OverlapMatrix overlap = ComputeOverlapMatrix(sets);
     std::printf("Failure sets (%zu scenes; --top %s, aggregate %s; trfd = flagged scenes)\n",
                 t.scenes.size(), args->top.c_str(), args->aggregate.c_str());
@@ -232,8 +213,7 @@ void AddCompareCommand(CLI::App& app) {
     rows.clear();
     for (std::size_t i = 0; i < metrics.size(); ++i) {
       std::vector<std::string> row{metrics[i]};
-      for (std::size_t j = 0; j < metrics.size(); ++j)
-        row.push_back(Cell(SpearmanCorrelation(scores[i], scores[j]), 2));
+      for (std::size_t j = 0; j < metrics.size(); ++j) row.push_back(Cell(spearman.at(i, j), 2));
       rows.push_back(std::move(row));
     }
     PrintTable(header, rows);

@@ -162,5 +162,32 @@ TEST(GeneralizedRegretTest, RanksScenesDifferentlyFromCanonicalRegret) {
   EXPECT_GT(a.grm, b.grm);  // generalized regret: A worse
 }
 
+// The paper's illustrative numbers exactly: RM 11.4 vs 11.7, GRM 0.56 vs 0.34
+// at beta = 1 ("Not All Errors Are Made Equal", CoRL 2024).
+TEST(GeneralizedRegretTest, ReproducesThePapersIllustrativeNumbers) {
+  // Scene A: rewards {0, ln 0.786, -11.4}, executed 2.
+  //   exp(r) = {1, 0.786, e^-11.4 = 1.1196e-5}, Z = 1.7860112.
+  //   P_best = 1 / Z = 0.559907, P_exec = 1.1196e-5 / Z = 6.27e-6.
+  //   RM = 0 - (-11.4) = 11.4; GRM = 0.559907 - 0.000006 = 0.559901 ~ 0.56.
+  const std::vector<double> scene_a{0.0, std::log(0.786), -11.4};
+  // Scene B: rewards {0, ln 0.9706, ln 0.9706, -11.7}, executed 3.
+  //   exp(r) = {1, 0.9706, 0.9706, e^-11.7 = 8.295e-6}, Z = 2.9412083.
+  //   P_best = 1 / Z = 0.339996, P_exec = 8.295e-6 / Z = 2.82e-6.
+  //   RM = 0 - (-11.7) = 11.7; GRM = 0.339996 - 0.000003 = 0.339994 ~ 0.34.
+  const std::vector<double> scene_b{0.0, std::log(0.9706), std::log(0.9706), -11.7};
+  const RegretResult a = ComputeRegret(scene_a, 2, 1.0);
+  const RegretResult b = ComputeRegret(scene_b, 3, 1.0);
+
+  EXPECT_NEAR(a.rm, 11.4, 1e-12);
+  EXPECT_NEAR(b.rm, 11.7, 1e-12);
+  EXPECT_NEAR(a.grm, 0.56, 5e-3);
+  EXPECT_NEAR(b.grm, 0.34, 5e-3);
+  EXPECT_EQ(a.best, 0);
+  EXPECT_EQ(b.best, 0);
+
+  EXPECT_LT(a.rm, b.rm);    // canonical regret ranks B as the worse failure
+  EXPECT_GT(a.grm, b.grm);  // generalized regret ranks A as the worse one
+}
+
 }  // namespace
 }  // namespace hindsight
