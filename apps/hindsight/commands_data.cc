@@ -12,6 +12,7 @@
 #include "core/progress.h"
 #include "experiments/example_dataset.h"
 #include "io/deployment_json.h"
+#include "io/import.h"
 #include "io/store.h"
 #include "reward/reward.h"
 
@@ -105,36 +106,19 @@ void AddImportCommand(CLI::App& app) {
       ->required();
   cmd->add_flag("--replace", args->replace, "Replace scenes that are already in the store");
   cmd->callback([args] {
-    // Pass 1: validate everything (format, reward names) before touching the store.
-    std::size_t total = 0;
-    for (const auto& path : args->inputs) {
-      DeploymentFileReader reader(path);
-      Deployment d;
-      while (reader.Next(&d)) {
-        CreateReward(d.reward.name, d.reward.params, fmt::format("{}: scene \"{}\"", path, d.scene));
-        ++total;
-      }
-    }
-    // Pass 2: write.
-    auto store = DeploymentStore::Open(args->store, DeploymentStore::Mode::kCreate);
-    Progress progress("import", total, "scenes");
-    std::size_t added = 0, skipped = 0;
-    for (const auto& path : args->inputs) {
-      DeploymentFileReader reader(path);
-      Deployment d;
-      while (reader.Next(&d)) {
-        if (store.HasScene(d.scene) && !args->replace) {
-          ++skipped;
-        } else {
-          store.PutScene(d, args->replace);
-          ++added;
-        }
-        progress.Advance();
-      }
-    }
+    // Pass 1 (nothing is written unless every scene is valid and its reward registered).
+    const ImportPlan plan =
+        CheckImportInputs(args->inputs, [](const Deployment& d, const std::string& origin) {
+          CreateReward(d.reward.name, d.reward.params,
+                       fmt::format("{}: scene \"{}\"", origin, d.scene));
+        });
+    // Pass 2.
+    Progress progress("import", plan.scenes.size(), "scenes");
+    const ImportSummary s = WriteImport(plan, args->store, args->replace, &progress);
     progress.Finish();
-    std::fprintf(stderr, "import: %zu scenes added to %s, %zu already there (skipped)\n", added,
-                 args->store.c_str(), skipped);
+    std::fprintf(stderr, "import: %zu scenes added to %s, %zu already there (%s)\n", s.added,
+                 args->store.c_str(), args->replace ? s.replaced : s.skipped,
+                 args->replace ? "replaced" : "skipped");
   });
 }
 

@@ -37,11 +37,49 @@ std::string Position(std::string_view text, std::size_t offset) {
   return fmt::format("line {}, column {}", line, column);
 }
 
+// `scene "<id>": ` when the text holds `"scene": "<id>"` before byte `end`
+// (an id without escapes), else "": a cheap look for the scene id of a
+// document that does not parse, so that its error can still name the scene.
+std::string SceneHint(std::string_view text, std::size_t end) {
+  constexpr std::string_view kKey = "\"scene\"";
+  const std::string_view head = text.substr(0, std::min(end, text.size()));
+  for (std::size_t at = head.find(kKey); at != std::string_view::npos;
+       at = head.find(kKey, at + 1)) {
+    std::size_t i = head.find_first_not_of(" \t\r\n", at + kKey.size());
+    if (i == std::string_view::npos || head[i] != ':') continue;
+    i = head.find_first_not_of(" \t\r\n", i + 1);
+    if (i == std::string_view::npos || head[i] != '"') continue;
+    const std::size_t close = head.find_first_of("\"\\\n", i + 1);
+    if (close == std::string_view::npos || head[close] != '"' || close == i + 1) continue;
+    return fmt::format("scene \"{}\": ", head.substr(i + 1, close - i - 1));
+  }
+  return "";
+}
+
+// The literal at byte `at` of `text` when it is one of the non-finite
+// numbers that JSON lacks but other writers emit (Python's json.dump writes
+// NaN, Infinity, -Infinity), else "". `at` is where nlohmann stopped: on the
+// letter, after a leading '-'; *start is set to where the literal begins.
+std::string_view NonFiniteLiteralAt(std::string_view text, std::size_t at, std::size_t* start) {
+  if (at >= text.size()) return {};
+  *start = at > 0 && text[at - 1] == '-' ? at - 1 : at;
+  for (std::string_view literal : {"-Infinity", "Infinity", "-NaN", "NaN"})
+    if (text.substr(*start).starts_with(literal)) return literal;
+  return {};
+}
+
 // Parses JSON text; turns nlohmann's errors into one InvalidInput line.
 Json ParseJsonText(std::string_view text, const std::string& source) {
   try {
     return Json::parse(text.begin(), text.end());
   } catch (const Json::parse_error& e) {
+    // e.byte is 1-based: the character nlohmann could not read.
+    std::size_t at = 0;
+    const std::string_view literal =
+        e.byte > 0 ? NonFiniteLiteralAt(text, e.byte - 1, &at) : std::string_view();
+    if (!literal.empty())
+      ThrowInvalid("{}: {}{}: {} is not a number in JSON: numbers must be finite", source,
+                   SceneHint(text, at), Position(text, at), literal);
     // e.what() is "[json.exception.parse_error.101] parse error at line L, column C: ...".
     std::string what = e.what();
     const std::size_t start = what.find("] ");
@@ -54,12 +92,15 @@ Json ParseJsonText(std::string_view text, const std::string& source) {
     const std::size_t start = what.find("] ");
     if (start != std::string::npos) what = what.substr(start + 2);
     const std::size_t q0 = what.find('\''), q1 = what.rfind('\'');
-    std::string where;
+    std::string where, scene;
     if (q0 != std::string::npos && q1 > q0) {
       const std::size_t at = text.find(what.substr(q0 + 1, q1 - q0 - 1));
-      if (at != std::string_view::npos) where = " at " + Position(text, at);
+      if (at != std::string_view::npos) {
+        where = " at " + Position(text, at);
+        scene = SceneHint(text, at);
+      }
     }
-    ThrowInvalid("{}: {}{}: numbers must be finite float64 values", source, what, where);
+    ThrowInvalid("{}: {}{}{}: numbers must be finite float64 values", source, scene, what, where);
   }
 }
 
@@ -257,6 +298,9 @@ Replan Reader::ParseReplan(const Json& j, const std::string& path, const Deploym
 
 Deployment Reader::ParseScene(const Json& doc) {
   if (!doc.is_object()) Fail("(document)", Brief(doc), "must be a JSON object");
+  // A format error names the scene too, when the document has a string id.
+  if (const auto scene = doc.find("scene"); scene != doc.end() && scene->is_string())
+    set_scene(scene->get<std::string>());
   const auto format = doc.find("format");
   if (format == doc.end()) Fail("format", "<missing>", fmt::format("must be \"{}\"", kDeploymentFormat));
   if (!format->is_string() || format->get<std::string>() != kDeploymentFormat)
@@ -461,10 +505,15 @@ bool DeploymentFileReader::Next(Deployment* out) {
         text += '\n';
         text += rest.str();
         *out = ParseDeploymentJson(text, path_);
+        scene_line_ = line_number_;
+        origin_ = path_;
         return true;
       }
     }
-    *out = ParseDeploymentJson(line, fmt::format("{}:{}", path_, line_number_));
+    std::string origin = fmt::format("{}:{}", path_, line_number_);
+    *out = ParseDeploymentJson(line, origin);
+    scene_line_ = line_number_;
+    origin_ = std::move(origin);
     return true;
   }
   if (in_.bad()) ThrowIo("{}: read failed after line {}", path_, line_number_);

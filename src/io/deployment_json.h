@@ -69,6 +69,15 @@ class DeploymentFileReader {
   /// The path as given, used in messages.
   const std::string& path() const { return path_; }
 
+  /// Where the scene last returned by Next came from, as error messages name
+  /// it: "demo.jsonl:4" in a JSON Lines file, the path for a single document.
+  /// Empty before the first scene.
+  const std::string& origin() const { return origin_; }
+
+  /// The 1-based line of the scene last returned by Next (its first line for
+  /// a single document); 0 before the first scene.
+  std::size_t line_number() const { return scene_line_; }
+
  private:
   enum class Layout { kUnknown, kSingleDocument, kJsonLines, kDone };
 
@@ -76,6 +85,8 @@ class DeploymentFileReader {
   std::ifstream in_;
   Layout layout_ = Layout::kUnknown;
   std::size_t line_number_ = 0;  ///< of the last line read
+  std::size_t scene_line_ = 0;   ///< first line of the last scene returned
+  std::string origin_;           ///< of the last scene returned
 };
 
 /// Reads every scene of a file (see DeploymentFileReader for the layouts).

@@ -6,7 +6,9 @@
 #include <array>
 #include <bit>
 #include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <string_view>
 #include <system_error>
 #include <type_traits>
 
@@ -175,20 +177,35 @@ struct DeploymentStore::Impl {
     }
 
     std::int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+    // An INTEGER column that must fit an int (a count, an index).
+    int Int32(int col, const std::string& what) const {
+      const std::int64_t v = Int(col);
+      if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+        ThrowInvalid("{}: corrupt store ({}: {} = {} is out of range)", impl_.path, what,
+                     sqlite3_column_name(stmt_, col), v);
+      return static_cast<int>(v);
+    }
     double Real(int col) const { return sqlite3_column_double(stmt_, col); }
     bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
-    std::string Text(int col) const {
+    // A TEXT column; NULL (possible in a file written by something else) means
+    // the store is corrupt. Test IsNull first where NULL is allowed.
+    std::string Text(int col, std::string_view what) const {
       const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col));
-      return p == nullptr ? std::string() : std::string(p, sqlite3_column_bytes(stmt_, col));
+      if (p == nullptr)
+        ThrowInvalid("{}: corrupt store ({}{}{} is NULL)", impl_.path, what,
+                     what.empty() ? "" : ": ", sqlite3_column_name(stmt_, col));
+      return std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)));
     }
-    // Copies a BLOB of `count` values of T into *out (resized); a BLOB of
-    // another size means the store is corrupt.
+    // Copies a BLOB of `count` values of T into *out (resized); a negative
+    // count or a BLOB of another size means the store is corrupt. Compared by
+    // division, so no count can overflow the byte size.
     template <typename T>
     void Array(int col, std::int64_t count, std::vector<T>* out, const std::string& what) const {
       static_assert(std::is_trivially_copyable_v<T>);
       const void* data = sqlite3_column_blob(stmt_, col);  // before column_bytes
       const std::int64_t bytes = sqlite3_column_bytes(stmt_, col);
-      if (count < 0 || bytes != count * static_cast<std::int64_t>(sizeof(T)))
+      constexpr auto kSize = static_cast<std::int64_t>(sizeof(T));
+      if (count < 0 || bytes % kSize != 0 || bytes / kSize != count)
         ThrowInvalid("{}: corrupt store ({}: {} bytes for {} values of {} bytes)", impl_.path,
                      what, bytes, count, sizeof(T));
       out->resize(static_cast<std::size_t>(count));
@@ -235,10 +252,16 @@ void DeploymentStore::Impl::CheckIsStore() const {
   }
   rc = sqlite3_step(s);
   std::string format;
-  if (rc == SQLITE_ROW) format = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+  bool format_is_null = false;
+  if (rc == SQLITE_ROW) {
+    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+    format_is_null = text == nullptr;
+    if (text != nullptr) format.assign(text, static_cast<std::size_t>(sqlite3_column_bytes(s, 0)));
+  }
   sqlite3_finalize(s);
   if (rc != SQLITE_ROW && rc != SQLITE_DONE) Fail(rc, "reading the meta table");
   if (rc == SQLITE_DONE) ThrowInvalid("{}: not a hindsight store (no 'format' row in meta)", path);
+  if (format_is_null) ThrowInvalid("{}: not a hindsight store (meta 'format' is NULL)", path);
   if (format != kStoreFormat)
     ThrowInvalid("{}: not a hindsight store (format = '{}', expected '{}')", path, format,
                  kStoreFormat);
@@ -267,7 +290,7 @@ std::optional<std::int64_t> DeploymentStore::Impl::FindScene(const std::string& 
     header->scene = id;
     header->dt_s = q.Real(1);
     header->seed = q.Int(2);
-    header->reward.name = q.Text(3);
+    header->reward.name = q.Text(3, fmt::format("scene \"{}\"", id));
   }
   return q.Int(0);
 }
@@ -281,21 +304,29 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
   {
     Use q(*this, kSelectParams);
     q.Bind(1, *scene);
-    while (q.Step()) d.reward.params.emplace_back(q.Text(0), q.Real(1));
+    while (q.Step()) d.reward.params.emplace_back(q.Text(0, what + " reward params"), q.Real(1));
   }
   {
     Use q(*this, kSelectLanes);
     q.Bind(1, *scene);
     while (q.Step()) {
       Lane& lane = d.map.lanes.emplace_back();
-      lane.id = q.Text(0);
+      lane.id = q.Text(0, what + " lanes");
+      const std::string lane_what = fmt::format("{} lane \"{}\"", what, lane.id);
       lane.width_m = q.Real(1);
-      if (!q.IsNull(2)) lane.left = q.Text(2);
-      if (!q.IsNull(3)) lane.right = q.Text(3);
-      const auto successors = nlohmann::json::parse(q.Text(4), nullptr, /*allow_exceptions=*/false);
+      if (!q.IsNull(2)) lane.left = q.Text(2, lane_what);
+      if (!q.IsNull(3)) lane.right = q.Text(3, lane_what);
+      // A JSON array of strings; anything else (even [1]) is corruption.
+      const auto successors =
+          nlohmann::json::parse(q.Text(4, lane_what), nullptr, /*allow_exceptions=*/false);
       if (!successors.is_array())
-        ThrowInvalid("{}: corrupt store ({} lane \"{}\": successors)", path, what, lane.id);
-      for (const auto& s : successors) lane.successors.push_back(s.get<std::string>());
+        ThrowInvalid("{}: corrupt store ({}: successors is not a JSON array)", path, lane_what);
+      for (const auto& s : successors) {
+        if (!s.is_string())
+          ThrowInvalid("{}: corrupt store ({}: successors holds {}, not a lane id)", path,
+                       lane_what, s.dump());
+        lane.successors.push_back(s.get<std::string>());
+      }
       if (!q.IsNull(5)) lane.speed_limit_mps = q.Real(5);
       q.Array(7, q.Int(6), &lane.centerline, what + " lane centerline");
     }
@@ -305,8 +336,8 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
     q.Bind(1, *scene);
     while (q.Step()) {
       Agent& a = d.agents.emplace_back();
-      a.id = q.Text(0);
-      a.type = q.Text(1);
+      a.id = q.Text(0, what + " agents");
+      a.type = q.Text(1, fmt::format("{} agent \"{}\"", what, a.id));
       a.size = {q.Real(2), q.Real(3)};
       a.is_ego = q.Int(4) != 0;
       q.Array(6, q.Int(5), &a.rows, what + " agent rows");
@@ -319,9 +350,9 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
     while (q.Step()) {
       Replan& r = d.replans.emplace_back();
       r.step = q.Int(0);
-      r.num_candidates = static_cast<int>(q.Int(1));
-      r.horizon = static_cast<int>(q.Int(2));
-      r.executed = static_cast<int>(q.Int(3));
+      r.num_candidates = q.Int32(1, what + " replans");
+      r.horizon = q.Int32(2, what + " replans");
+      r.executed = q.Int32(3, what + " replans");
       q.Array(4, std::int64_t{r.num_candidates} * r.horizon, &r.candidates,
               what + " candidates");
       if (!q.IsNull(5)) q.Array(6, q.Int(5), &r.predicted_rewards.emplace(), what + " rewards");
@@ -335,9 +366,9 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
       if (replan < 0 || replan >= static_cast<std::int64_t>(d.replans.size()))
         ThrowInvalid("{}: corrupt store ({}: prediction for replan {})", path, what, replan);
       HumanPrediction& p = d.replans[replan].predictions.emplace_back();
-      p.agent = static_cast<int>(q.Int(1));
-      p.num_modes = static_cast<int>(q.Int(2));
-      p.horizon = static_cast<int>(q.Int(3));
+      p.agent = q.Int32(1, what + " predictions");
+      p.num_modes = q.Int32(2, what + " predictions");
+      p.horizon = q.Int32(3, what + " predictions");
       q.Array(4, p.num_modes, &p.probs, what + " probs");
       q.Array(5, std::int64_t{p.num_modes} * p.horizon, &p.modes, what + " modes");
     }
@@ -481,7 +512,7 @@ std::size_t DeploymentStore::NumScenes() const {
 std::vector<std::string> DeploymentStore::SceneIds() const {
   Impl::Use q(*impl_, kListIds);
   std::vector<std::string> ids;
-  while (q.Step()) ids.push_back(q.Text(0));
+  while (q.Step()) ids.push_back(q.Text(0, "scenes"));
   return ids;
 }
 
@@ -531,7 +562,7 @@ Deployment DeploymentStore::GetSceneAt(std::size_t ordinal) const {
     if (!q.Step())
       ThrowInvalid("{}: no scene at ordinal {} (the store holds {})", impl_->path, ordinal,
                    NumScenes());
-    id = q.Text(0);
+    id = q.Text(0, "scenes");
   }
   return impl_->ReadScene(id);
 }

@@ -391,6 +391,30 @@ TEST_F(CliTest, FailedImportLeavesTheStoreUntouched) {
   EXPECT_EQ(StoreSceneIds("s.db").size(), 4u);
 }
 
+TEST_F(CliTest, ImportRejectsDuplicateSceneIdsAndCountsReplacedScenes) {
+  json other = MinimalScene();
+  other["scene"] = "other-0001";
+  json third = MinimalScene();
+  third["scene"] = "third-0001";
+  WriteFile(Path("a.jsonl"), MinimalScene().dump() + "\n" + other.dump() + "\n");
+  WriteFile(Path("b.jsonl"), third.dump() + "\n" + MinimalScene().dump() + "\n");
+  for (const bool replace : {false, true}) {
+    std::vector<std::string> args = {"import", "a.jsonl", "b.jsonl", "--store", "s.db"};
+    if (replace) args.push_back("--replace");
+    ExpectOneLineError(
+        Run(args), kInvalidInput,
+        {"b.jsonl:2: scene \"minimal-0001\": duplicate scene id (also at a.jsonl:1)"});
+    EXPECT_FALSE(fs::exists(Path("s.db"))) << "the store was created";
+  }
+  // Without the duplicate: a rerun with --replace counts what it replaced.
+  WriteFile(Path("b.jsonl"), third.dump() + "\n");
+  EXPECT_THAT(RunOk({"import", "a.jsonl", "--store", "s.db"}).err,
+              HasSubstr("import: 2 scenes added to s.db, 0 already there (skipped)"));
+  EXPECT_THAT(RunOk({"import", "a.jsonl", "b.jsonl", "--store", "s.db", "--replace"}).err,
+              HasSubstr("import: 1 scenes added to s.db, 2 already there (replaced)"));
+  EXPECT_THAT(StoreSceneIds("s.db"), ElementsAre("minimal-0001", "other-0001", "third-0001"));
+}
+
 // ---------------------------------------------------------------------------
 // Bad input: one line, the file and field named, the documented exit code.
 
@@ -421,6 +445,15 @@ std::vector<BadScene> BadScenes() {
          return text.replace(at, std::string("123456.789").size(), "1e999");
        },
        {"1e999", "finite"}},
+      {"NanLiteral",
+       [] {
+         // What Python's json.dump writes for float("nan").
+         std::string text = Edited([](json& s) { s["states"]["a1"][3][2] = 123456.789; });
+         const auto at = text.find("123456.789");
+         return text.replace(at, std::string("123456.789").size(), "NaN");
+       },
+       {"scene \"minimal-0001\"", "line 1, column",
+        "NaN is not a number in JSON: numbers must be finite"}},
       {"RaggedCandidates",
        [] { return Edited([](json& s) { s["replans"][0]["candidates"][1].erase(4); }); },
        {"replans[0].candidates[1]", "same H"}},

@@ -1,11 +1,14 @@
 #include "io/deployment_json.h"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -127,10 +130,16 @@ INSTANTIATE_TEST_SUITE_P(
     Rules, ParseDeploymentJsonRejects,
     ::testing::Values(
         BadJsonCase{"WrongFormat", [](Json& j) { j["format"] = "hindsight.deployment/2"; },
-                    {"demo.json: format = \"hindsight.deployment/2\": must be "
-                     "\"hindsight.deployment/1\""}},
+                    {"demo.json: scene \"truck-0007\": format = \"hindsight.deployment/2\": "
+                     "must be \"hindsight.deployment/1\""}},
         BadJsonCase{"MissingFormat", [](Json& j) { j.erase("format"); },
-                    {"demo.json: format = <missing>"}},
+                    {"demo.json: scene \"truck-0007\": format = <missing>"}},
+        BadJsonCase{"WrongFormatWithoutAStringScene",
+                    [](Json& j) {
+                      j["format"] = 1;
+                      j["scene"] = 7;
+                    },
+                    {"demo.json: format = 1: must be \"hindsight.deployment/1\""}},
         BadJsonCase{"NotAnObject", [](Json& j) { j = Json::array({1, 2}); },
                     {"demo.json: (document) = [1,2]: must be a JSON object"}},
         BadJsonCase{"MissingScene", [](Json& j) { j.erase("scene"); },
@@ -258,6 +267,40 @@ TEST(ParseDeploymentJsonTest, RejectsNonFiniteNumbersWithPosition) {
   EXPECT_THAT(message, HasSubstr("finite"));
 }
 
+// What Python's json.dump writes for float('nan') and float('inf').
+TEST(ParseDeploymentJsonTest, RejectsNanAndInfinityLiteralsWithPositionAndScene) {
+  const std::string text = WriteDeploymentJson(SmallDeployment("py-0001"));
+  const std::string key = "\"dt_s\":0.1";
+  const std::size_t at = text.find(key) + key.size() - 3;  // where the number starts
+  for (const char* literal : {"NaN", "-NaN", "Infinity", "-Infinity"}) {
+    SCOPED_TRACE(literal);
+    std::string bad = text;
+    bad.replace(at, 3, literal);
+    EXPECT_EQ(ParseError(bad),
+              fmt::format("demo.json: scene \"py-0001\": line 1, column {}: {} is not a number "
+                          "in JSON: numbers must be finite",
+                          at + 1, literal));
+  }
+  // Deep in a pretty-printed document: the line and column of the literal.
+  std::string pretty = WriteDeploymentJson(SmallDeployment("py-0002"), 1);
+  const std::size_t row = pretty.find("\"states\"");
+  const std::size_t number = pretty.find_first_of("-0123456789", pretty.find('[', row));
+  const std::size_t end = pretty.find_first_of(",\n", number);
+  pretty.replace(number, end - number, "-Infinity");
+  const std::size_t line = 1 + std::count(pretty.begin(), pretty.begin() + number, '\n');
+  const std::size_t column = number - pretty.rfind('\n', number);
+  EXPECT_EQ(ParseError(pretty),
+            fmt::format("demo.json: scene \"py-0002\": line {}, column {}: -Infinity is not a "
+                        "number in JSON: numbers must be finite",
+                        line, column));
+  // Before the scene id is known, the message has no scene; other bad
+  // literals keep nlohmann's message.
+  EXPECT_EQ(ParseError("[NaN]"),
+            "demo.json: line 1, column 2: NaN is not a number in JSON: numbers must be finite");
+  EXPECT_THAT(ParseError("{\"scene\": \"x\", \"dt_s\": Nope}"),
+              HasSubstr("demo.json: not valid JSON: parse error at line 1, column"));
+}
+
 TEST(ParseDeploymentJsonTest, RejectsTruncatedTextWithPosition) {
   const std::string text = WriteDeploymentJson(SmallDeployment());
   const std::string message = ParseError(text.substr(0, text.size() / 2));
@@ -345,6 +388,35 @@ TEST(DocsExampleTest, MinimalSceneParses) {
   EXPECT_EQ(d.replans[0].predictions.size(), 2u);
   EXPECT_TRUE(d.replans[0].predicted_rewards.has_value());
   EXPECT_EQ(ParseDeploymentJson(WriteDeploymentJson(d), "mem"), d);
+}
+
+// Every ```json block of docs/format.md is a complete, valid scene, so the
+// docs cannot rot.
+TEST(DocsExampleTest, InlineExampleOfTheFormatDocParses) {
+  const auto path = std::filesystem::path(HINDSIGHT_SOURCE_DIR) / "docs/format.md";
+  std::ifstream in(path);
+  ASSERT_TRUE(in.good()) << path;
+  const std::string md{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::vector<Deployment> examples;
+  const std::string open = "```json\n", close = "\n```";
+  for (std::size_t at = md.find(open); at != std::string::npos; at = md.find(open, at)) {
+    const std::size_t begin = at + open.size(), end = md.find(close, begin);
+    ASSERT_NE(end, std::string::npos) << "unclosed ```json block";
+    const std::size_t line = 1 + std::count(md.begin(), md.begin() + begin, '\n');
+    examples.push_back(
+        ParseDeploymentJson(md.substr(begin, end - begin), fmt::format("docs/format.md:{}", line)));
+    at = end + close.size();
+  }
+  ASSERT_EQ(examples.size(), 1u);
+  const Deployment& d = examples[0];
+  EXPECT_EQ(d.agents.size(), 2u);
+  EXPECT_EQ(d.agents[d.ego_index()].num_rows(), 10u);
+  ASSERT_EQ(d.replans.size(), 1u);
+  EXPECT_EQ(d.replans[0].num_candidates, 2);
+  EXPECT_EQ(d.replans[0].horizon, 3);
+  ASSERT_EQ(d.replans[0].predictions.size(), 1u);
+  EXPECT_EQ(d.replans[0].predictions[0].num_modes, 2);
+  EXPECT_TRUE(d.replans[0].predicted_rewards.has_value());
 }
 
 }  // namespace

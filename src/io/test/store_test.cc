@@ -1,19 +1,21 @@
 #include "io/store.h"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
+#include <utility>
 
 #include "core/error.h"
+#include "core/test/error_of.h"
 #include "io/deployment_json.h"
 #include "log/test/small_deployment.h"
-
-#include "core/test/error_of.h"
 
 namespace hindsight {
 namespace {
@@ -181,12 +183,11 @@ TEST_F(StoreTest, ConcurrentReadersEachWithTheirOwnConnection) {
   EXPECT_THAT(mismatches, ::testing::Each(0));
 }
 
-// Not a benchmark, a smoke check of the read path's speed: one scene of the
-// benchmark's size (40 replans x 100 candidates x 30 steps, ~3.8 MB of blobs).
-TEST_F(StoreTest, ReadsALargeSceneQuickly) {
+// One scene of the benchmark's size (40 replans x 100 candidates x 30 steps,
+// ~3.8 MB of blobs) comes back equal.
+TEST_F(StoreTest, ReadsABenchmarkSizedSceneBack) {
   Deployment d = SmallDeployment("large");
-  const Replan proto = d.replans[0];
-  d.agents[0].rows.resize(400);
+  d.agents[0].rows.resize(400, {1.5, -2.25, 0.125, 10});
   d.agents[0].observed.assign(400, 1);
   d.replans.clear();
   for (int r = 0; r < 40; ++r) {
@@ -195,20 +196,149 @@ TEST_F(StoreTest, ReadsALargeSceneQuickly) {
     rp.num_candidates = 100;
     rp.horizon = 30;
     rp.candidates.resize(100 * 30);
-    for (std::size_t i = 0; i < rp.candidates.size(); ++i) rp.candidates[i] = {0.1 * i, 0.2, 0.3, 10};
+    for (std::size_t i = 0; i < rp.candidates.size(); ++i)
+      rp.candidates[i] = {0.1 * i, 0.2 * r, 0.3, 10 + 1e-3 * i};
     rp.executed = r;
+    rp.predicted_rewards = std::vector<double>(16, -0.5 * r);
     d.replans.push_back(rp);
   }
-  auto store = DeploymentStore::Open(path_, Mode::kCreate);
-  store.PutScene(d);
+  {
+    auto store = DeploymentStore::Open(path_, Mode::kCreate);
+    store.PutScene(d);
+  }
   const auto reader = DeploymentStore::Open(path_, Mode::kReadOnly);
-  const auto t0 = std::chrono::steady_clock::now();
-  constexpr int kReads = 10;
-  for (int i = 0; i < kReads; ++i) EXPECT_EQ(reader.GetScene("large").replans.size(), 40u);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / kReads;
-  RecordProperty("read_ms", std::to_string(ms));
-  std::printf("large scene (3.84 MB of candidates): %.2f ms per GetScene\n", ms);
-  EXPECT_EQ(reader.GetScene("large"), d);
+  const Deployment back = reader.GetScene("large");
+  ASSERT_EQ(back.replans.size(), 40u);
+  EXPECT_EQ(back.replans[39].candidates.size(), 3000u);
+  EXPECT_TRUE(back == d) << "the round trip changed the scene";
+  EXPECT_TRUE(reader.GetSceneAt(0) == d);
+}
+
+// ---------------------------------------------------------------------------
+// Stores written by something else (or damaged): InvalidInput, never a crash.
+
+// Runs SQL on the file with a raw connection, as another program would.
+void RawSql(const std::filesystem::path& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* error = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK)
+      << sql << ": " << (error != nullptr ? error : "");
+  sqlite3_free(error);
+  sqlite3_close(db);
+}
+
+// The InvalidInput message of f(); "" when f does not throw. Any other
+// exception escapes and fails the test.
+std::string InvalidInputOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Recreates `table` without its NOT NULL constraints (CREATE TABLE AS copies
+// the columns only), so that NULLs can be written into it.
+std::string WithoutConstraints(const std::string& table) {
+  return fmt::format(
+      "CREATE TABLE t AS SELECT * FROM {0}; DROP TABLE {0}; "
+      "ALTER TABLE t RENAME TO {0};",
+      table);
+}
+
+TEST_F(StoreTest, NullMetaFormatIsNotAStore) {
+  RawSql(path_,
+         "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT); "
+         "INSERT INTO meta VALUES ('format', NULL);");
+  for (Mode mode : {Mode::kReadOnly, Mode::kReadWrite, Mode::kCreate}) {
+    EXPECT_EQ(InvalidInputOf([&] { DeploymentStore::Open(path_, mode); }),
+              path_.string() + ": not a hindsight store (meta 'format' is NULL)");
+  }
+}
+
+TEST_F(StoreTest, NullInATextColumnIsACorruptStore) {
+  struct Case {
+    const char* table;
+    const char* sql;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {"agents", "UPDATE agents SET type = NULL WHERE idx = 1",
+       "corrupt store (scene \"s1\" agent \"a1\": type is NULL)"},
+      {"agents", "UPDATE agents SET id = NULL WHERE idx = 0",
+       "corrupt store (scene \"s1\" agents: id is NULL)"},
+      {"lanes", "UPDATE lanes SET successors = NULL WHERE idx = 0",
+       "corrupt store (scene \"s1\" lane \"l0\": successors is NULL)"},
+      {"reward_params", "UPDATE reward_params SET name = NULL",
+       "corrupt store (scene \"s1\" reward params: name is NULL)"},
+      {"scenes", "UPDATE scenes SET reward_name = NULL",
+       "corrupt store (scene \"s1\": reward_name is NULL)"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.sql);
+    std::filesystem::remove(path_);
+    { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+    RawSql(path_, WithoutConstraints(c.table) + c.sql);
+    const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
+    EXPECT_EQ(InvalidInputOf([&] { store.GetScene("s1"); }), path_.string() + ": " + c.expected);
+  }
+  // A NULL scene id breaks the listing.
+  std::filesystem::remove(path_);
+  { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+  RawSql(path_, WithoutConstraints("scenes") + "UPDATE scenes SET id = NULL");
+  const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
+  EXPECT_EQ(InvalidInputOf([&] { store.SceneIds(); }),
+            path_.string() + ": corrupt store (scenes: id is NULL)");
+  EXPECT_THAT(InvalidInputOf([&] { store.GetSceneAt(0); }), HasSubstr("corrupt store"));
+}
+
+TEST_F(StoreTest, SuccessorsThatAreNotAnArrayOfLaneIdsAreACorruptStore) {
+  for (const auto& [json, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"[1]", "successors holds 1, not a lane id"},
+           {"[\"l1\", null]", "successors holds null, not a lane id"},
+           {"[[\"l1\"]]", "successors holds [\"l1\"], not a lane id"},
+           {"{\"a\": 1}", "successors is not a JSON array"},
+           {"not json", "successors is not a JSON array"}}) {
+    SCOPED_TRACE(json);
+    std::filesystem::remove(path_);
+    { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+    RawSql(path_, fmt::format("UPDATE lanes SET successors = '{}' WHERE idx = 0", json));
+    const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
+    EXPECT_EQ(InvalidInputOf([&] { store.GetScene("s1"); }),
+              path_.string() + ": corrupt store (scene \"s1\" lane \"l0\": " + expected + ")");
+  }
+}
+
+TEST_F(StoreTest, CountsThatDoNotMatchTheirBlobAreACorruptStore) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      // 2^62 rows of 32 bytes: the byte count overflows int64 to 0, the blob is empty.
+      {"UPDATE agents SET num_rows = 4611686018427387904, rows = x'', observed = x'' "
+       "WHERE idx = 0",
+       "agent rows: 0 bytes for 4611686018427387904 values of 32 bytes"},
+      {"UPDATE agents SET num_rows = -1 WHERE idx = 0", "for -1 values"},
+      {"UPDATE agents SET rows = substr(rows, 1, 31) WHERE idx = 0", "agent rows: 31 bytes"},
+      {"UPDATE lanes SET num_points = 576460752303423488, centerline = x'' WHERE idx = 0",
+       "lane centerline: 0 bytes for 576460752303423488 values"},
+      {"UPDATE replans SET num_candidates = 4294967299 WHERE idx = 0",
+       "replans: num_candidates = 4294967299 is out of range"},
+      {"UPDATE replans SET num_candidates = -3, horizon = -5 WHERE idx = 0",
+       "replans[0].candidates = -3 candidates"},
+      {"UPDATE replans SET num_predicted_rewards = -2 WHERE idx = 0", "for -2 values"},
+      {"UPDATE predictions SET num_modes = -1 WHERE idx = 0", "probs: 16 bytes for -1 values"},
+      {"UPDATE predictions SET agent = 99 WHERE idx = 0", "agent index 99"},
+  };
+  for (const auto& [sql, expected] : cases) {
+    SCOPED_TRACE(sql);
+    std::filesystem::remove(path_);
+    { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+    RawSql(path_, sql);
+    const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
+    const std::string message = InvalidInputOf([&] { store.GetScene("s1"); });
+    EXPECT_THAT(message, HasSubstr(path_.string() + ": "));
+    EXPECT_THAT(message, HasSubstr(expected));
+  }
 }
 
 }  // namespace
