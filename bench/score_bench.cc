@@ -67,9 +67,11 @@ void BM_ScoreStore(benchmark::State& state) {
     evaluations += s.evaluations;
     benchmark::DoNotOptimize(table.values.data());
   }
-  state.counters["evals/s"] = benchmark::Counter(static_cast<double>(evaluations), benchmark::Counter::kIsRate);
-  state.counters["evals/s/thread"] = benchmark::Counter(
-      static_cast<double>(evaluations) / static_cast<double>(opt.threads), benchmark::Counter::kIsRate);
+  state.counters["evals/s"] =
+      benchmark::Counter(static_cast<double>(evaluations), benchmark::Counter::kIsRate);
+  state.counters["evals/s/thread"] =
+      benchmark::Counter(static_cast<double>(evaluations) / static_cast<double>(opt.threads),
+                         benchmark::Counter::kIsRate);
   state.counters["peak_rss_MiB"] = PeakRssMiB();
 }
 BENCHMARK(BM_ScoreStore)
@@ -90,13 +92,16 @@ void BM_TppReplan(benchmark::State& state) {
     f.size = d.agents[j].size;
     d.agents[j].Window(r.step + 1, r.horizon, &f.states, &f.observed);
   }
-  const RewardContext ctx{d.agents[0].rows[r.step], d.agents[0].size, d.dt_s, r.horizon, others, &lanes};
+  const RewardContext ctx{
+      d.agents[0].rows[r.step], d.agents[0].size, d.dt_s, r.horizon, others, &lanes};
   TppReward reward{TppParams{}};
   std::vector<double> out(r.num_candidates);
   const bool exact = state.range(0) != 0;
   for (auto _ : state) {
-    if (exact) reward.EvaluateExact(ctx, r.candidates, out);
-    else reward.Evaluate(ctx, r.candidates, out);
+    if (exact)
+      reward.EvaluateExact(ctx, r.candidates, out);
+    else
+      reward.Evaluate(ctx, r.candidates, out);
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["evals/s"] = benchmark::Counter(

@@ -18,8 +18,10 @@ void PrintTable(const std::vector<std::string>& header,
   auto print_row = [&](const std::vector<std::string>& row) {
     std::string line;
     for (std::size_t c = 0; c < row.size(); ++c) {
-      if (c == 0) line += fmt::format("{:<{}}", row[c], width[c]);
-      else line += fmt::format("  {:>{}}", row[c], width[c]);
+      if (c == 0)
+        line += fmt::format("{:<{}}", row[c], width[c]);
+      else
+        line += fmt::format("  {:>{}}", row[c], width[c]);
     }
     std::fprintf(stdout, "%s\n", line.c_str());
   };
@@ -32,7 +34,8 @@ void CheckOutputExtension(const std::string& option, const std::string& path,
   if (path.empty()) return;
   for (const auto& ext : extensions)
     if (path.ends_with(ext)) return;
-  throw UsageError(fmt::format("{} {}: must end in {}", option, path, fmt::join(extensions, " or ")));
+  throw UsageError(
+      fmt::format("{} {}: must end in {}", option, path, fmt::join(extensions, " or ")));
 }
 
 std::string Cell(double value, int digits) {

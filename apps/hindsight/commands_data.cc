@@ -69,8 +69,10 @@ void AddExampleCommand(CLI::App& app) {
           if (!present[i]) batch[i] = MakeExampleScene(opt, first + static_cast<int>(i));
         });
         for (auto& d : batch) {
-          if (d) store.PutScene(*d), ++written;
-          else ++skipped;
+          if (d)
+            store.PutScene(*d), ++written;
+          else
+            ++skipped;
           progress.Advance();
         }
       }
@@ -102,8 +104,7 @@ void AddImportCommand(CLI::App& app) {
       "scenes to a store. Every input is checked before anything is written; each scene is\n"
       "one transaction; scenes already in the store are skipped (so a rerun resumes).");
   cmd->add_option("inputs", args->inputs, "JSON / JSON Lines files")->required();
-  cmd->add_option("--store", args->store, "The store to add to (created when missing)")
-      ->required();
+  cmd->add_option("--store", args->store, "The store to add to (created when missing)")->required();
   cmd->add_flag("--replace", args->replace, "Replace scenes that are already in the store");
   cmd->callback([args] {
     // Pass 1 (nothing is written unless every scene is valid and its reward registered).
@@ -132,7 +133,8 @@ void AddExportCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export",
       "Write a store's scenes as hindsight.deployment/1: JSON Lines, or one JSON document\n"
-      "when --out ends in .json (exactly one scene). export -> import -> export is byte-identical.");
+      "when --out ends in .json (exactly one scene). export -> import -> export is "
+      "byte-identical.");
   cmd->add_option("store", args->store, "The store")->required();
   cmd->add_option("--out", args->out, "Output file; - for standard output (JSON Lines)")
       ->capture_default_str();
@@ -149,8 +151,10 @@ void AddExportCommand(CLI::App& app) {
     }
     if (args->out.ends_with(".json")) {
       if (ids.size() != 1) {
-        ThrowInvalid("export: --out {} is a single JSON document but {} scenes were selected; "
-                     "use a .jsonl file or --scene ID", args->out, ids.size());
+        ThrowInvalid(
+            "export: --out {} is a single JSON document but {} scenes were selected; "
+            "use a .jsonl file or --scene ID",
+            args->out, ids.size());
       }
       const Deployment d = store.GetScene(ids[0]);
       WriteDeploymentFile(args->out, std::span(&d, 1));

@@ -1,10 +1,9 @@
 // `hindsight score`, `mine`, `compare`: the metrics over logs, and their failure sets.
 #include <fmt/format.h>
+#include <sys/resource.h>
 
 #include <cstdio>
 #include <fstream>
-
-#include <sys/resource.h>
 
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
@@ -107,8 +106,8 @@ void AddScoreCommand(CLI::App& app) {
       for (std::size_t i = 0; i < table.scenes.size(); ++i) {
         std::vector<std::string> row{table.scenes[i]};
         for (std::size_t c = 0; c < table.columns.size(); ++c) {
-          const bool integer = table.columns[c] == columns::kReplans ||
-                               table.columns[c] == columns::kTrfdFlag;
+          const bool integer =
+              table.columns[c] == columns::kReplans || table.columns[c] == columns::kTrfdFlag;
           row.push_back(Cell(table.at(i, c), integer ? 0 : 4));
         }
         rows.push_back(std::move(row));

@@ -1,7 +1,6 @@
 // hindsight: find the prediction errors that hurt the robot.
 // Parses the command line and turns every error into one line and an exit code.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <exception>
 

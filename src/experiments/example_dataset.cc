@@ -42,10 +42,10 @@ enum class Manoeuvre { kCruise, kBrake, kLaneChange, kStopped };
 struct Human {
   double s0, v0, d0;
   Manoeuvre manoeuvre = Manoeuvre::kCruise;
-  double t_start = 0;    // manoeuvre onset (s)
-  double decel = 0;      // braking (m/s²)
-  double d_target = 0;   // lane change target offset
-  double change_s = 3;   // lane change duration
+  double t_start = 0;   // manoeuvre onset (s)
+  double decel = 0;     // braking (m/s²)
+  double d_target = 0;  // lane change target offset
+  double change_s = 3;  // lane change duration
   BoxSize size{4.5, 1.9};
   std::string type = "vehicle";
 
@@ -309,8 +309,8 @@ Deployment MakeExampleScene(const ExampleOptions& o, int index) {
       const double w = total_weight > 0 ? mode_weight[m] / total_weight : (m == 0 ? 1.0 : 0.0);
       for (int k = 0; k < K; ++k) expected[k] += w * per_mode[m][k];
     }
-    r.executed = static_cast<int>(std::max_element(expected.begin(), expected.end()) -
-                                  expected.begin());
+    r.executed =
+        static_cast<int>(std::max_element(expected.begin(), expected.end()) - expected.begin());
     r.candidates = std::move(cands);
     for (std::size_t i = 0; i < predicted.size(); ++i) {
       HumanPrediction p;

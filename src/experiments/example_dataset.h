@@ -23,15 +23,15 @@
 namespace hindsight {
 
 struct ExampleOptions {
-  int scenes = 8;                 ///< number of scenes
-  double duration_s = 10.0;       ///< length of each scene
-  double dt_s = 0.1;              ///< simulation step
-  int replan_every_steps = 5;     ///< replanning period in steps (0.5 s)
-  int candidates = 25;            ///< K, candidate ego trajectories per replan
-  int horizon = 30;               ///< H, rows per candidate (3 s)
-  int humans = 6;                 ///< human vehicles per scene
-  int lanes = 3;                  ///< lanes of the road
-  std::uint64_t seed = 1;         ///< scene i uses seed + i
+  int scenes = 8;              ///< number of scenes
+  double duration_s = 10.0;    ///< length of each scene
+  double dt_s = 0.1;           ///< simulation step
+  int replan_every_steps = 5;  ///< replanning period in steps (0.5 s)
+  int candidates = 25;         ///< K, candidate ego trajectories per replan
+  int horizon = 30;            ///< H, rows per candidate (3 s)
+  int humans = 6;              ///< human vehicles per scene
+  int lanes = 3;               ///< lanes of the road
+  std::uint64_t seed = 1;      ///< scene i uses seed + i
 
   /// Empty when valid, else what is wrong ("candidates = 0: must be >= 1").
   std::string Validate() const;

@@ -35,15 +35,16 @@ double SeparatingAxisGap(const OrientedBox& a, const OrientedBox& b);
 /// of the reward uses this form to avoid recomputing trigonometry.
 inline double SeparatingAxisGap(double ax, double ay, double a_cos, double a_sin, double a_hl,
                                 double a_hw, double bx, double by, double b_cos, double b_sin,
-                                double b_hl, double b_hw, double rel_abs_cos,
-                                double rel_abs_sin) {
+                                double b_hl, double b_hw, double rel_abs_cos, double rel_abs_sin) {
   const double dx = bx - ax;
   const double dy = by - ay;
   auto abs = [](double v) { return v < 0 ? -v : v; };
   const double d1 = abs(dx * a_cos + dy * a_sin) - a_hl - (b_hl * rel_abs_cos + b_hw * rel_abs_sin);
-  const double d2 = abs(-dx * a_sin + dy * a_cos) - a_hw - (b_hl * rel_abs_sin + b_hw * rel_abs_cos);
+  const double d2 =
+      abs(-dx * a_sin + dy * a_cos) - a_hw - (b_hl * rel_abs_sin + b_hw * rel_abs_cos);
   const double d3 = abs(dx * b_cos + dy * b_sin) - b_hl - (a_hl * rel_abs_cos + a_hw * rel_abs_sin);
-  const double d4 = abs(-dx * b_sin + dy * b_cos) - b_hw - (a_hl * rel_abs_sin + a_hw * rel_abs_cos);
+  const double d4 =
+      abs(-dx * b_sin + dy * b_cos) - b_hw - (a_hl * rel_abs_sin + a_hw * rel_abs_cos);
   const double m12 = d1 > d2 ? d1 : d2;
   const double m34 = d3 > d4 ? d3 : d4;
   return m12 > m34 ? m12 : m34;

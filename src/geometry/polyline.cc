@@ -115,8 +115,8 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
       for (long cx = x0; cx <= x1; ++cx) {
         const Point2 centre{origin_x_ + (cx + 0.5) * cell_m_, origin_y_ + (cy + 0.5) * cell_m_};
         double& u = upper[static_cast<std::size_t>(cy * nx_ + cx)];
-        u = std::min(u, ProjectOnSegment(centre, segments_[s].a, segments_[s].b).distance_m +
-                            half_diagonal);
+        u = std::min(
+            u, ProjectOnSegment(centre, segments_[s].a, segments_[s].b).distance_m + half_diagonal);
       }
     }
   }
@@ -173,7 +173,8 @@ PolylineIndex::Nearest PolylineIndex::Query(const Point2& p) const {
   if (!(fx >= 0 && fy >= 0 && fx < static_cast<double>(nx_) && fy < static_cast<double>(ny_))) {
     return QueryBruteForce(p);  // outside the grid (or not finite)
   }
-  const std::size_t c = static_cast<std::size_t>(static_cast<long>(fy) * nx_ + static_cast<long>(fx));
+  const std::size_t c =
+      static_cast<std::size_t>(static_cast<long>(fy) * nx_ + static_cast<long>(fx));
   if (cell_scan_[c]) return QueryBruteForce(p);
   // Squared distances in the loop; one square root for the winner.
   int best_index = -1;

@@ -35,7 +35,7 @@ double DistanceToPolyline(const Point2& p, std::span<const Point2> polyline);
 class PolylineIndex {
  public:
   struct Nearest {
-    int index = -1;          ///< polyline index, -1 when the set is empty
+    int index = -1;  ///< polyline index, -1 when the set is empty
     double distance_m = 0.0;
   };
 

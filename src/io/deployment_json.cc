@@ -31,9 +31,8 @@ std::string Position(std::string_view text, std::size_t offset) {
   offset = std::min(offset, text.size());
   const std::size_t line = 1 + std::count(text.begin(), text.begin() + offset, '\n');
   const std::size_t line_start = text.rfind('\n', offset == 0 ? 0 : offset - 1);
-  const std::size_t column = line_start == std::string_view::npos || offset == 0
-                                 ? offset + 1
-                                 : offset - line_start;
+  const std::size_t column =
+      line_start == std::string_view::npos || offset == 0 ? offset + 1 : offset - line_start;
   return fmt::format("line {}, column {}", line, column);
 }
 
@@ -158,8 +157,8 @@ class Reader {
   std::int64_t Integer(const Json& j, const std::string& path) const {
     if (!j.is_number_integer()) Fail(path, Brief(j), "must be an integer");
     if (j.is_number_unsigned() &&
-        j.get<std::uint64_t>() > static_cast<std::uint64_t>(
-                                     std::numeric_limits<std::int64_t>::max()))
+        j.get<std::uint64_t>() >
+            static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
       Fail(path, Brief(j), "must fit in a signed 64-bit integer");
     return j.get<std::int64_t>();
   }
@@ -241,9 +240,8 @@ Replan Reader::ParseReplan(const Json& j, const std::string& path, const Deploym
   const std::string cpath = path + ".candidates";
   const Json& candidates = Array(Required(j, "candidates", cpath), cpath);
   r.num_candidates = static_cast<int>(candidates.size());
-  r.horizon = candidates.empty() || !candidates[0].is_array()
-                  ? 0
-                  : static_cast<int>(candidates[0].size());
+  r.horizon =
+      candidates.empty() || !candidates[0].is_array() ? 0 : static_cast<int>(candidates[0].size());
   // K and H are checked here already: the predictions below are shaped by H.
   if (r.num_candidates < 1) Fail(cpath, "0 candidates", "must have at least 1 candidate");
   if (r.horizon < 1 && candidates[0].is_array())
@@ -279,9 +277,9 @@ Replan Reader::ParseReplan(const Json& j, const std::string& path, const Deploym
         const std::string rpath = Index(mpath, m);
         const Json& rows = Array(modes[m], rpath);
         if (rows.size() != static_cast<std::size_t>(r.horizon))
-          Fail(rpath, fmt::format("{} rows", rows.size()),
-               fmt::format("every mode must have H = {} rows (the candidates' horizon)",
-                           r.horizon));
+          Fail(
+              rpath, fmt::format("{} rows", rows.size()),
+              fmt::format("every mode must have H = {} rows (the candidates' horizon)", r.horizon));
         for (std::size_t h = 0; h < rows.size(); ++h)
           p.modes.push_back(PointRow(rows[h], Index(rpath, h)));
       }
@@ -302,7 +300,8 @@ Deployment Reader::ParseScene(const Json& doc) {
   if (const auto scene = doc.find("scene"); scene != doc.end() && scene->is_string())
     set_scene(scene->get<std::string>());
   const auto format = doc.find("format");
-  if (format == doc.end()) Fail("format", "<missing>", fmt::format("must be \"{}\"", kDeploymentFormat));
+  if (format == doc.end())
+    Fail("format", "<missing>", fmt::format("must be \"{}\"", kDeploymentFormat));
   if (!format->is_string() || format->get<std::string>() != kDeploymentFormat)
     Fail("format", Brief(*format), fmt::format("must be \"{}\"", kDeploymentFormat));
 
@@ -324,8 +323,7 @@ Deployment Reader::ParseScene(const Json& doc) {
   // Duplicate ids must be reported before `states` is matched to agents.
   for (std::size_t i = 1; i < d.agents.size(); ++i)
     if (d.FindAgent(d.agents[i].id) != static_cast<int>(i))
-      Fail(Index("agents", i) + ".id", fmt::format("\"{}\"", d.agents[i].id),
-           "duplicate agent id");
+      Fail(Index("agents", i) + ".id", fmt::format("\"{}\"", d.agents[i].id), "duplicate agent id");
 
   const Json& states = Object(Required(doc, "states", "states"), "states");
   for (const auto& [id, rows] : states.items()) {

@@ -17,8 +17,8 @@ namespace {
 class MultiSource : public SceneSource {
  public:
   struct Entry {
-    int store = -1;        // index into store_paths_, or -1 for an in-memory scene
-    std::string id;        // scene id within the store
+    int store = -1;          // index into store_paths_, or -1 for an in-memory scene
+    std::string id;          // scene id within the store
     std::size_t memory = 0;  // index into memory_
   };
 

@@ -46,16 +46,15 @@ std::string FormatDouble(double v) {
 
 void CheckWritable(const LongTable& t) {
   if (t.values.size() != t.num_rows() * t.columns.size())
-    ThrowInvalid("score table: {} values for {} rows x {} columns", t.values.size(),
-                 t.num_rows(), t.columns.size());
+    ThrowInvalid("score table: {} values for {} rows x {} columns", t.values.size(), t.num_rows(),
+                 t.columns.size());
   if (t.steps && (t.replan.size() != t.num_rows() || t.step.size() != t.num_rows()))
     ThrowInvalid("step table: {} rows but {} replan and {} step entries", t.num_rows(),
                  t.replan.size(), t.step.size());
   for (std::size_t i = 0; i < t.values.size(); ++i)
     if (std::isinf(t.values[i]))
       ThrowInvalid("score table: scene \"{}\" column {} = {}: values must be finite or NaN",
-                   t.scenes[i / t.columns.size()], t.columns[i % t.columns.size()],
-                   t.values[i]);
+                   t.scenes[i / t.columns.size()], t.columns[i % t.columns.size()], t.values[i]);
   for (const std::string& s : t.scenes)
     if (s.find_first_of("\r\n") != std::string::npos)
       ThrowInvalid("score table: scene id \"{}\" contains a line break", s);
@@ -74,9 +73,9 @@ std::string CsvField(const std::string& s) {
 std::string ToCsv(const LongTable& t) {
   CheckWritable(t);
   const ScoreParams& p = t.params;
-  std::string out = fmt::format("# {} beta={} min_k={} trfd_p={} metrics={} source={}\n",
-                                t.format(), FormatDouble(p.beta), p.min_k,
-                                FormatDouble(p.trfd_p), p.metrics, p.source);
+  std::string out =
+      fmt::format("# {} beta={} min_k={} trfd_p={} metrics={} source={}\n", t.format(),
+                  FormatDouble(p.beta), p.min_k, FormatDouble(p.trfd_p), p.metrics, p.source);
   std::vector<std::string> header = t.key_names();
   for (const auto& c : t.columns) header.push_back(CsvField(c));
   out += fmt::format("{}\n", fmt::join(header, ","));
@@ -160,13 +159,12 @@ bool ParseInt(std::string_view s, std::int64_t* out) {
 }
 
 // Parses the "# <format> key=value ..." line.
-ScoreParams ParseCommentLine(std::string_view line, const char* format,
-                             const std::string& where) {
+ScoreParams ParseCommentLine(std::string_view line, const char* format, const std::string& where) {
   const std::string prefix = fmt::format("# {}", format);
   if (line.substr(0, prefix.size()) != prefix ||
       (line.size() > prefix.size() && line[prefix.size()] != ' '))
-    ThrowInvalid("{}: first line = \"{}\": must start with \"{}\"", where,
-                 line.substr(0, 60), prefix);
+    ThrowInvalid("{}: first line = \"{}\": must start with \"{}\"", where, line.substr(0, 60),
+                 prefix);
   ScoreParams p;
   std::string_view rest = line.substr(prefix.size());
   while (!rest.empty()) {
@@ -184,7 +182,8 @@ ScoreParams ParseCommentLine(std::string_view line, const char* format,
     std::int64_t i = 0;
     const bool ok = key == "beta"     ? ParseDouble(value, &p.beta)
                     : key == "trfd_p" ? ParseDouble(value, &p.trfd_p)
-                    : key == "min_k"  ? (ParseInt(value, &i) && (p.min_k = static_cast<int>(i), true))
+                    : key == "min_k"
+                        ? (ParseInt(value, &i) && (p.min_k = static_cast<int>(i), true))
                     : key == "metrics" ? (p.metrics = value, true)
                     : key == "source"  ? (p.source = value, true)
                                        : true;  // unknown parameters are ignored
@@ -265,8 +264,8 @@ LongTable FromJson(std::string_view text, const std::string& source, bool steps)
     return it == obj.end() ? missing : *it;
   };
   if (get(doc, "format") != t.format())
-    fail("format", get(doc, "format"), steps ? "must be \"hindsight.steps/1\""
-                                             : "must be \"hindsight.scores/1\"");
+    fail("format", get(doc, "format"),
+         steps ? "must be \"hindsight.steps/1\"" : "must be \"hindsight.scores/1\"");
   const Json& params = get(doc, "params");
   if (!params.is_object()) fail("params", params, "must be an object");
   const auto number = [&](const char* key, double* out) {
@@ -279,8 +278,8 @@ LongTable FromJson(std::string_view text, const std::string& source, bool steps)
   const Json& min_k = get(params, "min_k");
   if (!min_k.is_number_integer()) fail("params.min_k", min_k, "must be an integer");
   t.params.min_k = min_k.get<int>();
-  for (auto [key, out] : {std::pair{"metrics", &t.params.metrics},
-                          std::pair{"source", &t.params.source}}) {
+  for (auto [key, out] :
+       {std::pair{"metrics", &t.params.metrics}, std::pair{"source", &t.params.source}}) {
     const Json& v = get(params, key);
     if (!v.is_string()) fail(std::string("params.") + key, v, "must be a string");
     *out = v.get<std::string>();
@@ -415,8 +414,7 @@ std::string StepTableToCsv(const StepTable& table, const ScoreParams& params) {
 std::string StepTableToJson(const StepTable& table, const ScoreParams& params) {
   return ToJson(Long(table, params)).dump();
 }
-StepTable ParseStepTableCsv(std::string_view text, const std::string& source,
-                            ScoreParams* params) {
+StepTable ParseStepTableCsv(std::string_view text, const std::string& source, ScoreParams* params) {
   return ToSteps(FromCsv(text, source, true), params);
 }
 StepTable ParseStepTableJson(std::string_view text, const std::string& source,

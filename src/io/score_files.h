@@ -43,10 +43,8 @@ ScoreTable ParseScoreTableJson(std::string_view text, const std::string& source)
 std::string StepTableToCsv(const StepTable& table, const ScoreParams& params);
 std::string StepTableToJson(const StepTable& table, const ScoreParams& params);
 /// `params` may be null when the caller does not need them.
-StepTable ParseStepTableCsv(std::string_view text, const std::string& source,
-                            ScoreParams* params);
-StepTable ParseStepTableJson(std::string_view text, const std::string& source,
-                             ScoreParams* params);
+StepTable ParseStepTableCsv(std::string_view text, const std::string& source, ScoreParams* params);
+StepTable ParseStepTableJson(std::string_view text, const std::string& source, ScoreParams* params);
 
 /// Writes / reads a file, CSV or JSON by its extension. Throws InvalidInput
 /// for another extension or malformed content, IoError when the file cannot

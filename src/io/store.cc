@@ -136,8 +136,8 @@ struct DeploymentStore::Impl {
     Use(const Impl& impl, StatementId id) : impl_(impl) {
       sqlite3_stmt*& s = const_cast<Impl&>(impl).statements[id];
       if (s == nullptr) {
-        const int rc = sqlite3_prepare_v3(impl.db, kSql[id], -1, SQLITE_PREPARE_PERSISTENT, &s,
-                                          nullptr);
+        const int rc =
+            sqlite3_prepare_v3(impl.db, kSql[id], -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr);
         if (rc != SQLITE_OK) impl.Fail(rc, "preparing a statement");
       }
       stmt_ = s;
@@ -206,8 +206,8 @@ struct DeploymentStore::Impl {
       const std::int64_t bytes = sqlite3_column_bytes(stmt_, col);
       constexpr auto kSize = static_cast<std::int64_t>(sizeof(T));
       if (count < 0 || bytes % kSize != 0 || bytes / kSize != count)
-        ThrowInvalid("{}: corrupt store ({}: {} bytes for {} values of {} bytes)", impl_.path,
-                     what, bytes, count, sizeof(T));
+        ThrowInvalid("{}: corrupt store ({}: {} bytes for {} values of {} bytes)", impl_.path, what,
+                     bytes, count, sizeof(T));
       out->resize(static_cast<std::size_t>(count));
       if (bytes > 0) std::memcpy(out->data(), data, static_cast<std::size_t>(bytes));
     }
@@ -223,7 +223,9 @@ struct DeploymentStore::Impl {
   // BEGIN ... COMMIT, rolled back when left by an exception.
   class Transaction {
    public:
-    Transaction(const Impl& impl, const char* begin) : impl_(impl) { impl.Exec(begin, "beginning a transaction"); }
+    Transaction(const Impl& impl, const char* begin) : impl_(impl) {
+      impl.Exec(begin, "beginning a transaction");
+    }
     ~Transaction() {
       if (!done_) sqlite3_exec(impl_.db, "ROLLBACK", nullptr, nullptr, nullptr);
     }
@@ -247,7 +249,8 @@ void DeploymentStore::Impl::CheckIsStore() const {
   sqlite3_stmt* s = nullptr;
   int rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'format'", -1, &s, nullptr);
   if (rc != SQLITE_OK) {
-    if ((rc & 0xff) == SQLITE_ERROR) ThrowInvalid("{}: not a hindsight store (no meta table)", path);
+    if ((rc & 0xff) == SQLITE_ERROR)
+      ThrowInvalid("{}: not a hindsight store (no meta table)", path);
     Fail(rc, "reading the meta table");
   }
   rc = sqlite3_step(s);
@@ -268,8 +271,8 @@ void DeploymentStore::Impl::CheckIsStore() const {
 
   // A truncated file: the header promises more pages than the file holds.
   std::int64_t page_count = 0, page_size = 0;
-  for (auto [pragma, out] : {std::pair{"PRAGMA page_count", &page_count},
-                             std::pair{"PRAGMA page_size", &page_size}}) {
+  for (auto [pragma, out] :
+       {std::pair{"PRAGMA page_count", &page_count}, std::pair{"PRAGMA page_size", &page_size}}) {
     rc = sqlite3_prepare_v2(db, pragma, -1, &s, nullptr);
     if (rc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) *out = sqlite3_column_int64(s, 0);
     sqlite3_finalize(s);
@@ -282,7 +285,7 @@ void DeploymentStore::Impl::CheckIsStore() const {
 }
 
 std::optional<std::int64_t> DeploymentStore::Impl::FindScene(const std::string& id,
-                                                              Deployment* header) const {
+                                                             Deployment* header) const {
   Use q(*this, kFindScene);
   q.Bind(1, id);
   if (!q.Step()) return std::nullopt;
@@ -353,8 +356,7 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
       r.num_candidates = q.Int32(1, what + " replans");
       r.horizon = q.Int32(2, what + " replans");
       r.executed = q.Int32(3, what + " replans");
-      q.Array(4, std::int64_t{r.num_candidates} * r.horizon, &r.candidates,
-              what + " candidates");
+      q.Array(4, std::int64_t{r.num_candidates} * r.horizon, &r.candidates, what + " candidates");
       if (!q.IsNull(5)) q.Array(6, q.Int(5), &r.predicted_rewards.emplace(), what + " rewards");
     }
   }
@@ -474,7 +476,8 @@ DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mo
   if (mode == Mode::kCreate) {
     sqlite3_stmt* s = nullptr;
     std::int64_t num_objects = -1;
-    const int prc = sqlite3_prepare_v2(impl->db, "SELECT count(*) FROM sqlite_master", -1, &s, nullptr);
+    const int prc =
+        sqlite3_prepare_v2(impl->db, "SELECT count(*) FROM sqlite_master", -1, &s, nullptr);
     if (prc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) num_objects = sqlite3_column_int64(s, 0);
     sqlite3_finalize(s);
     if (prc != SQLITE_OK) impl->Fail(prc, "opening");

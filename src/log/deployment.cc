@@ -118,8 +118,8 @@ class Checker {
       // A broken mask is a programming error of whoever built the model, but
       // it comes from outside this module, so it is reported, not aborted on.
       if (a.observed.size() != a.rows.size())
-        Fail("states." + a.id, fmt::format("{} rows, {} mask entries", a.rows.size(),
-                                           a.observed.size()),
+        Fail("states." + a.id,
+             fmt::format("{} rows, {} mask entries", a.rows.size(), a.observed.size()),
              "the observed mask must have one entry per row");
       for (std::size_t r = 0; r < a.rows.size(); ++r)
         if (a.observed[r])
@@ -147,12 +147,11 @@ class Checker {
     if (rp.step < 0) Fail(f + ".step", fmt::format("{}", rp.step), "must be >= 0");
     if (static_cast<std::size_t>(rp.step) >= ego.num_rows())
       Fail(f + ".step", fmt::format("{}", rp.step),
-           fmt::format("must be < {} (the number of state rows of the ego \"{}\")",
-                       ego.num_rows(), ego.id));
+           fmt::format("must be < {} (the number of state rows of the ego \"{}\")", ego.num_rows(),
+                       ego.id));
     if (!ego.ObservedAt(rp.step))
       Fail(fmt::format("states.{}[{}]", ego.id, rp.step), "null",
-           fmt::format("the ego must be observed at every replan step ({}.step = {})", f,
-                       rp.step));
+           fmt::format("the ego must be observed at every replan step ({}.step = {})", f, rp.step));
     if (rp.num_candidates < 1)
       Fail(f + ".candidates", fmt::format("{} candidates", rp.num_candidates),
            "must have at least 1 candidate");
@@ -184,8 +183,7 @@ class Checker {
         Fail(pf + ".modes", fmt::format("{} modes", p.num_modes), "must have at least 1 mode");
       if (p.horizon != rp.horizon)
         Fail(pf + ".modes[0]", fmt::format("{} rows", p.horizon),
-             fmt::format("every mode must have H = {} rows (the candidates' horizon)",
-                         rp.horizon));
+             fmt::format("every mode must have H = {} rows (the candidates' horizon)", rp.horizon));
       if (p.probs.size() != static_cast<std::size_t>(p.num_modes))
         Fail(pf + ".probs", fmt::format("{} values", p.probs.size()),
              fmt::format("must have one probability per mode ({} modes)", p.num_modes));

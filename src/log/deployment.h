@@ -24,7 +24,7 @@ inline constexpr const char* kDeploymentFormat = "hindsight.deployment/1";
 /// (non-template) `operator==`, that one wins overload resolution and this
 /// one is simply unused, so the two cannot collide.
 template <typename T>
-  requires std::same_as<T, Point2> || std::same_as<T, State> || std::same_as<T, BoxSize>
+requires std::same_as<T, Point2> || std::same_as<T, State> || std::same_as<T, BoxSize>
 constexpr bool operator==(const T& a, const T& b) {
   if constexpr (std::same_as<T, Point2>) {
     return a.x_m == b.x_m && a.y_m == b.y_m;
@@ -76,10 +76,12 @@ struct HumanPrediction {
   int agent = -1;  ///< index into Deployment::agents (never the ego)
   int num_modes = 0;
   int horizon = 0;
-  std::vector<double> probs;   ///< [num_modes]
-  std::vector<Point2> modes;   ///< [num_modes, horizon] row-major: row h is step + h + 1
+  std::vector<double> probs;  ///< [num_modes]
+  std::vector<Point2> modes;  ///< [num_modes, horizon] row-major: row h is step + h + 1
 
-  const Point2& at(int mode, int h) const { return modes[static_cast<std::size_t>(mode) * horizon + h]; }
+  const Point2& at(int mode, int h) const {
+    return modes[static_cast<std::size_t>(mode) * horizon + h];
+  }
   bool operator==(const HumanPrediction&) const = default;
 };
 
@@ -91,7 +93,7 @@ struct Replan {
   int horizon = 0;         ///< H >= 1
   /// [K, H] row-major; row h (0-based) is the planned ego state at step + h + 1.
   std::vector<State> candidates;
-  int executed = 0;        ///< index in [0, K)
+  int executed = 0;  ///< index in [0, K)
   /// In the order of Deployment::agents; may be empty.
   std::vector<HumanPrediction> predictions;
   /// The executed candidate's reward under each predicted joint mode (TRFD);

@@ -13,12 +13,12 @@ namespace hindsight {
 /// One lane. Fields mirror `map.lanes[i]` of hindsight.deployment/1.
 struct Lane {
   std::string id;
-  std::vector<Point2> centerline;          ///< world frame, >= 1 point
-  double width_m = 3.6;                    ///< full lane width
-  std::optional<std::string> left;         ///< id of the lane to the left, if any
-  std::optional<std::string> right;        ///< id of the lane to the right, if any
-  std::vector<std::string> successors;     ///< ids of lanes this one flows into
-  std::optional<double> speed_limit_mps;   ///< absent when unknown
+  std::vector<Point2> centerline;         ///< world frame, >= 1 point
+  double width_m = 3.6;                   ///< full lane width
+  std::optional<std::string> left;        ///< id of the lane to the left, if any
+  std::optional<std::string> right;       ///< id of the lane to the right, if any
+  std::vector<std::string> successors;    ///< ids of lanes this one flows into
+  std::optional<double> speed_limit_mps;  ///< absent when unknown
 
   bool operator==(const Lane&) const = default;
 };

@@ -57,8 +57,8 @@ std::vector<std::string> ParseMetricList(std::string_view text) {
 std::vector<double> ScoreColumn(const ScoreTable& table, std::string_view column) {
   const int c = table.FindColumn(std::string(column));
   if (c < 0) {
-    ThrowInvalid("has no column {} (it has: {}); score with the metric first",
-                 column, fmt::join(table.columns, ", "));
+    ThrowInvalid("has no column {} (it has: {}); score with the metric first", column,
+                 fmt::join(table.columns, ", "));
   }
   std::vector<double> values(table.scenes.size());
   for (std::size_t i = 0; i < values.size(); ++i) values[i] = table.at(i, c);

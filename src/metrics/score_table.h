@@ -13,11 +13,11 @@ namespace hindsight {
 
 /// The parameters a score table was computed with.
 struct ScoreParams {
-  double beta = 1.0;         ///< Luce-Shepard rationality of GRM
-  int min_k = 5;             ///< k of minADE_k / minFDE_k
-  double trfd_p = 0.2;       ///< TRFD flags a step when q > 1 - p
+  double beta = 1.0;                            ///< Luce-Shepard rationality of GRM
+  int min_k = 5;                                ///< k of minADE_k / minFDE_k
+  double trfd_p = 0.2;                          ///< TRFD flags a step when q > 1 - p
   std::string metrics = "grm,rm,ade,fde,trfd";  ///< what was asked for
-  std::string source;        ///< the store or files that were scored
+  std::string source;                           ///< the store or files that were scored
   bool operator==(const ScoreParams&) const = default;
 };
 

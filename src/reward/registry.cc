@@ -55,8 +55,8 @@ std::unique_ptr<Reward> CreateReward(const std::string& name,
   if (!factory) {
     std::string known;
     for (const auto& n : RegisteredRewards()) known += (known.empty() ? "" : ", ") + n;
-    ThrowInvalid("{}: reward.name = \"{}\": not a registered reward (registered: {})", source,
-                 name, known);
+    ThrowInvalid("{}: reward.name = \"{}\": not a registered reward (registered: {})", source, name,
+                 known);
   }
   return factory(params, source);
 }

@@ -26,10 +26,10 @@ struct AgentFuture {
 
 /// Everything a reward sees of one replanning step except the candidates.
 struct RewardContext {
-  State ego_now;          ///< observed ego state at the replan step (e_0)
-  BoxSize ego_size;       ///< ego box
-  double dt_s = 0.1;      ///< simulation step
-  int horizon = 0;        ///< H, rows per candidate
+  State ego_now;                        ///< observed ego state at the replan step (e_0)
+  BoxSize ego_size;                     ///< ego box
+  double dt_s = 0.1;                    ///< simulation step
+  int horizon = 0;                      ///< H, rows per candidate
   std::span<const AgentFuture> others;  ///< every non-ego agent, each with H rows
   const LaneLocator* lanes = nullptr;   ///< null or empty: no lane term
 };

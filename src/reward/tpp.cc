@@ -199,8 +199,8 @@ void TppReward::Evaluate(const RewardContext& ctx, std::span<const State> candid
           }
           const double rel_cos = std::abs(b.c * ec + b.s * es);
           const double rel_sin = std::abs(b.s * ec - b.c * es);
-          const double d = SeparatingAxisGap(eh.x_m, eh.y_m, ec, es, e_hl, e_hw, b.x, b.y, b.c,
-                                             b.s, b.hl, b.hw, rel_cos, rel_sin);
+          const double d = SeparatingAxisGap(eh.x_m, eh.y_m, ec, es, e_hl, e_hw, b.x, b.y, b.c, b.s,
+                                             b.hl, b.hw, rel_cos, rel_sin);
           collision += CollisionKernel(kappa, d);
         }
       }
@@ -214,9 +214,9 @@ void TppReward::Evaluate(const RewardContext& ctx, std::span<const State> candid
     }
     double progress = 0.0, control = 0.0;
     ProgressAndControl(ctx, e, &progress, &control);
-    rewards[k] = -(params_.w_collision * collision + params_.w_lane * lane +
-                   params_.w_control * control) +
-                 params_.w_progress * progress;
+    rewards[k] =
+        -(params_.w_collision * collision + params_.w_lane * lane + params_.w_control * control) +
+        params_.w_progress * progress;
   }
 }
 

@@ -71,12 +71,18 @@ MetricSet MetricSet::Parse(const std::string& list) {
     item.erase(item.find_last_not_of(" \t") + 1);
     if (item.empty()) continue;
     any = true;
-    if (item == "all") m = MetricSet{};
-    else if (item == "grm") m.grm = true;
-    else if (item == "rm") m.rm = true;
-    else if (item == "ade") m.ade = true;
-    else if (item == "fde") m.fde = true;
-    else if (item == "trfd") m.trfd = true;
+    if (item == "all")
+      m = MetricSet{};
+    else if (item == "grm")
+      m.grm = true;
+    else if (item == "rm")
+      m.rm = true;
+    else if (item == "ade")
+      m.ade = true;
+    else if (item == "fde")
+      m.fde = true;
+    else if (item == "trfd")
+      m.trfd = true;
     else
       ThrowInvalid("--metrics: \"{}\" is not a metric (known: grm, rm, ade, fde, trfd, all)", item);
   }
@@ -95,7 +101,8 @@ std::string MetricSet::ToString() const {
 }
 
 std::string ScoreOptions::Validate() const {
-  if (!(std::isfinite(beta) && beta >= 0)) return fmt::format("beta = {}: must be finite and >= 0", beta);
+  if (!(std::isfinite(beta) && beta >= 0))
+    return fmt::format("beta = {}: must be finite and >= 0", beta);
   if (min_k < 1) return fmt::format("min_k = {}: must be >= 1", min_k);
   if (!(trfd_p > 0 && trfd_p < 1)) return fmt::format("trfd_p = {}: must be in (0, 1)", trfd_p);
   if (threads < 0) return fmt::format("threads = {}: must be >= 0", threads);
@@ -126,7 +133,8 @@ std::vector<std::string> StepColumns(const MetricSet& m) {
 
 SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
                             const std::string& origin) {
-  if (const std::string why = options.Validate(); !why.empty()) ThrowInvalid("score options: {}", why);
+  if (const std::string why = options.Validate(); !why.empty())
+    ThrowInvalid("score options: {}", why);
   const MetricSet& m = options.metrics;
   SceneScores out;
   out.scene = d.scene;
@@ -145,12 +153,12 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
   for (std::size_t t = 0; t < d.replans.size(); ++t) {
     const Replan& r = d.replans[t];
     StepValues& v = steps[t];
-    out.evaluations += static_cast<std::uint64_t>(r.num_candidates) * r.horizon *
-                       (d.agents.size() - 1);
+    out.evaluations +=
+        static_cast<std::uint64_t>(r.num_candidates) * r.horizon * (d.agents.size() - 1);
     if (m.NeedsRewards()) {
       const std::vector<AgentFuture> futures = ObservedFutures(d, r, ego);
-      const RewardContext ctx{d.agents[ego].rows[r.step], d.agents[ego].size, d.dt_s, r.horizon,
-                              futures, &lanes};
+      const RewardContext ctx{
+          d.agents[ego].rows[r.step], d.agents[ego].size, d.dt_s, r.horizon, futures, &lanes};
       rewards.assign(r.num_candidates, 0.0);
       if (options.exact_reward) {
         reward->EvaluateExact(ctx, r.candidates, rewards);
@@ -206,7 +214,8 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
       out.steps.push_back(d.replans[t].step);
       if (m.grm) out.step_values.push_back(v.grm);
       if (m.rm) out.step_values.push_back(v.rm);
-      if (m.NeedsRewards()) out.step_values.insert(out.step_values.end(), {v.r_exec, v.r_best, v.best});
+      if (m.NeedsRewards())
+        out.step_values.insert(out.step_values.end(), {v.r_exec, v.r_best, v.best});
       if (m.ade) out.step_values.insert(out.step_values.end(), {v.ade, v.minade});
       if (m.fde) out.step_values.insert(out.step_values.end(), {v.fde, v.minfde});
       if (m.trfd) out.step_values.insert(out.step_values.end(), {v.trfd_q, v.trfd_flag});
@@ -217,12 +226,14 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
 
 ScoreSummary ScoreScenes(SceneSource& source, const ScoreOptions& options, ScoreTable* table,
                          StepTable* steps, Progress* progress) {
-  if (const std::string why = options.Validate(); !why.empty()) ThrowInvalid("score options: {}", why);
+  if (const std::string why = options.Validate(); !why.empty())
+    ThrowInvalid("score options: {}", why);
   const auto start = std::chrono::steady_clock::now();
   ScoreSummary summary;
   summary.scenes = source.size();
-  summary.threads = std::max(1, std::min<int>(ResolveThreadCount(options.threads),
-                                              static_cast<int>(std::max<std::size_t>(1, source.size()))));
+  summary.threads =
+      std::max(1, std::min<int>(ResolveThreadCount(options.threads),
+                                static_cast<int>(std::max<std::size_t>(1, source.size()))));
   source.SetWorkers(summary.threads);
   std::vector<SceneScores> results(source.size());
   ParallelFor(source.size(), summary.threads, [&](std::size_t i, int worker) {
@@ -255,8 +266,7 @@ ScoreSummary ScoreScenes(SceneSource& source, const ScoreOptions& options, Score
       steps->values.insert(steps->values.end(), r.step_values.begin(), r.step_values.end());
     }
   }
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
 

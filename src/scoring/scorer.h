@@ -18,8 +18,8 @@ namespace hindsight {
 struct MetricSet {
   bool grm = true;
   bool rm = true;
-  bool ade = true;   ///< ADE and minADE_k
-  bool fde = true;   ///< FDE and minFDE_k
+  bool ade = true;  ///< ADE and minADE_k
+  bool fde = true;  ///< FDE and minFDE_k
   bool trfd = true;
 
   /// Parses "grm,rm,ade,fde,trfd" (any subset, any order, "all");
@@ -31,9 +31,9 @@ struct MetricSet {
 
 struct ScoreOptions {
   MetricSet metrics;
-  double beta = 1.0;     ///< Luce-Shepard rationality of GRM, 1 / reward units (>= 0)
-  int min_k = 5;         ///< k of minADE_k / minFDE_k (>= 1)
-  double trfd_p = 0.2;   ///< TRFD quantile, 0 < p < 1
+  double beta = 1.0;          ///< Luce-Shepard rationality of GRM, 1 / reward units (>= 0)
+  int min_k = 5;              ///< k of minADE_k / minFDE_k (>= 1)
+  double trfd_p = 0.2;        ///< TRFD quantile, 0 < p < 1
   bool exact_reward = false;  ///< use the slow float64 reference reward (oracle)
   bool keep_steps = false;    ///< also return the per-replan table
   int threads = 0;            ///< worker threads; 0 = all hardware threads

@@ -16,8 +16,8 @@
 #include <initializer_list>
 #include <iterator>
 #include <map>
-#include <ostream>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -27,13 +27,13 @@ namespace hindsight {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 using ::testing::AllOf;
 using ::testing::ElementsAre;
 using ::testing::EndsWith;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
-using nlohmann::json;
 
 constexpr int kOk = 0, kIoError = 1, kUsageError = 2, kInvalidInput = 3;
 
@@ -102,9 +102,8 @@ class CliTest : public ::testing::Test {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string name = std::string(info->test_suite_name()) + "." + info->name();
     std::replace(name.begin(), name.end(), '/', '_');
-    dir_ = fs::temp_directory_path() /
-           ("hindsight_cli_test-" + std::to_string(getpid()) + "-" +
-            std::to_string(counter++) + "-" + name);
+    dir_ = fs::temp_directory_path() / ("hindsight_cli_test-" + std::to_string(getpid()) + "-" +
+                                        std::to_string(counter++) + "-" + name);
     fs::remove_all(dir_);
     ASSERT_TRUE(fs::create_directories(dir_)) << dir_;
   }
@@ -119,14 +118,15 @@ class CliTest : public ::testing::Test {
   // stderr redirected to files (so stderr is never a terminal).
   RunResult Run(const std::vector<std::string>& args) const {
     const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    std::string command = "cd " + ShellQuote(dir_.string()) + " && " +
-                          ShellQuote(HINDSIGHT_CLI);
+    std::string command = "cd " + ShellQuote(dir_.string()) + " && " + ShellQuote(HINDSIGHT_CLI);
     for (const auto& a : args) command += " " + ShellQuote(a);
     command += " </dev/null >" + ShellQuote(out.string()) + " 2>" + ShellQuote(err.string());
     const int status = std::system(command.c_str());
     RunResult r;
-    if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-    else if (status != -1 && WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
+    if (status != -1 && WIFEXITED(status))
+      r.exit_code = WEXITSTATUS(status);
+    else if (status != -1 && WIFSIGNALED(status))
+      r.exit_code = 128 + WTERMSIG(status);
     r.out = ReadFile(out);
     r.err = ReadFile(err);
     fs::remove(out);
@@ -209,8 +209,8 @@ TEST_F(CliTest, ExampleScoreMineCompareWorkflow) {
                                       "metrics=grm,rm,ade,fde,trfd source=demo.db"));
   EXPECT_THAT(csv.header,
               ElementsAre("scene", "replans", "grm_avg", "grm_wst", "rm_avg", "rm_wst", "ade_avg",
-                          "ade_wst", "minade_avg", "minade_wst", "fde_avg", "fde_wst",
-                          "minfde_avg", "minfde_wst", "trfd_maxq", "trfd_flag"));
+                          "ade_wst", "minade_avg", "minade_wst", "fde_avg", "fde_wst", "minfde_avg",
+                          "minfde_wst", "trfd_maxq", "trfd_flag"));
   EXPECT_EQ(Words(table[0]), csv.header) << "printed and written columns differ";
   ASSERT_EQ(csv.rows.size(), 8u);
   const std::vector<std::string> ids = StoreSceneIds("demo.db");
@@ -367,10 +367,10 @@ TEST_F(CliTest, FailedImportLeavesTheStoreUntouched) {
   unknown_reward["reward"]["name"] = "no-such-reward";
   WriteFile(Path("unknown_reward.json"), unknown_reward.dump());
 
-  for (const auto& inputs : std::vector<std::vector<std::string>>{
-           {"good.json", "bad.json"},
-           {"bad.json", "good.json"},
-           {"good.json", "unknown_reward.json"}}) {
+  for (const auto& inputs :
+       std::vector<std::vector<std::string>>{{"good.json", "bad.json"},
+                                             {"bad.json", "good.json"},
+                                             {"good.json", "unknown_reward.json"}}) {
     SCOPED_TRACE(inputs[0] + " " + inputs[1]);
     const RunResult r = Run({"import", inputs[0], inputs[1], "--store", "s.db"});
     const bool bad_reward = inputs[1] == "unknown_reward.json";
@@ -419,9 +419,9 @@ TEST_F(CliTest, ImportRejectsDuplicateSceneIdsAndCountsReplacedScenes) {
 // Bad input: one line, the file and field named, the documented exit code.
 
 struct BadScene {
-  std::string name;                    // test name suffix
-  std::function<std::string()> text;   // the file's content
-  std::vector<std::string> needles;    // what the one error line must say
+  std::string name;                   // test name suffix
+  std::function<std::string()> text;  // the file's content
+  std::vector<std::string> needles;   // what the one error line must say
 };
 
 std::string Edited(const std::function<void(json&)>& edit) {
@@ -435,7 +435,8 @@ std::vector<BadScene> BadScenes() {
       {"WrongFormat",
        [] { return Edited([](json& s) { s["format"] = "hindsight.deployment/0"; }); },
        {"format = \"hindsight.deployment/0\"", "must be \"hindsight.deployment/1\""}},
-      {"MissingField", [] { return Edited([](json& s) { s.erase("dt_s"); }); },
+      {"MissingField",
+       [] { return Edited([](json& s) { s.erase("dt_s"); }); },
        {"dt_s", "required"}},
       {"InfiniteNumber",
        [] {
@@ -470,7 +471,8 @@ std::vector<BadScene> BadScenes() {
       {"ReplanStepPastTheEnd",
        [] { return Edited([](json& s) { s["replans"][1]["step"] = 30; }); },
        {"replans[1].step = 30", "must be < 30"}},
-      {"TwoEgos", [] { return Edited([](json& s) { s["agents"][2]["ego"] = true; }); },
+      {"TwoEgos",
+       [] { return Edited([](json& s) { s["agents"][2]["ego"] = true; }); },
        {"ego", "exactly one"}},
       {"TruncatedJson",
        [] {
@@ -574,15 +576,15 @@ TEST_F(CliTest, BadOptionValuesAreUsageErrors) {
 // What CLI11 rejects (unknown option, missing argument, value not of the
 // option's type or set) is a usage error, exit 2, and never a crash.
 TEST_F(CliTest, BadCommandLinesAreUsageErrors) {
-  for (const auto& args : std::vector<std::vector<std::string>>{
-           {},
-           {"nosuch"},
-           {"score"},
-           {"score", "x.db", "--nosuch"},
-           {"score", "x.db", "--threads", "two"},
-           {"mine", "scores.csv", "--aggregate", "median"},
-           {"example"},
-           {"import", "a.json"}}) {
+  for (const auto& args :
+       std::vector<std::vector<std::string>>{{},
+                                             {"nosuch"},
+                                             {"score"},
+                                             {"score", "x.db", "--nosuch"},
+                                             {"score", "x.db", "--threads", "two"},
+                                             {"mine", "scores.csv", "--aggregate", "median"},
+                                             {"example"},
+                                             {"import", "a.json"}}) {
     std::string joined;
     for (const auto& a : args) joined += " " + a;
     SCOPED_TRACE("hindsight" + joined);
@@ -600,14 +602,12 @@ TEST_F(CliTest, UsageErrorsAreOneLine) {
 
 // An unregistered reward found while scoring names the file and the scene.
 TEST_F(CliTest, UnknownRewardWhenScoringNamesTheFile) {
-  WriteFile(Path("bad.json"),
-            Edited([](json& s) { s["reward"]["name"] = "no-such-reward"; }));
+  WriteFile(Path("bad.json"), Edited([](json& s) { s["reward"]["name"] = "no-such-reward"; }));
   ExpectOneLineError(Run({"score", "bad.json"}), kInvalidInput, {"bad.json", "no-such-reward"});
 }
 
 TEST_F(CliTest, UnknownRewardWhenScoringIsOneLine) {
-  WriteFile(Path("bad.json"),
-            Edited([](json& s) { s["reward"]["name"] = "no-such-reward"; }));
+  WriteFile(Path("bad.json"), Edited([](json& s) { s["reward"]["name"] = "no-such-reward"; }));
   ExpectOneLineError(Run({"score", "bad.json"}), kInvalidInput,
                      {"minimal-0001", "reward.name = \"no-such-reward\""});
 }

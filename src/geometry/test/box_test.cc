@@ -15,8 +15,8 @@ namespace {
 double BruteForceGap(const OrientedBox& a, const OrientedBox& b) {
   const auto ca = a.Corners(), cb = b.Corners();
   double best = -std::numeric_limits<double>::infinity();
-  for (double heading : {a.heading_rad, a.heading_rad + M_PI / 2, b.heading_rad,
-                         b.heading_rad + M_PI / 2}) {
+  for (double heading :
+       {a.heading_rad, a.heading_rad + M_PI / 2, b.heading_rad, b.heading_rad + M_PI / 2}) {
     const double ux = std::cos(heading), uy = std::sin(heading);
     double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
     for (const auto& p : ca) {

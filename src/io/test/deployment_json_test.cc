@@ -31,8 +31,7 @@ std::string ParseError(std::string_view text, const std::string& source = "demo.
 }
 
 std::filesystem::path TempPath(const std::string& name) {
-  return std::filesystem::temp_directory_path() /
-         (std::to_string(::getpid()) + "-" + name);
+  return std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "-" + name);
 }
 
 void WriteText(const std::filesystem::path& path, const std::string& text) {
@@ -69,7 +68,7 @@ TEST(DeploymentJsonTest, PrettyPrintedParsesToTheSameScene) {
 TEST(DeploymentJsonTest, KeepsRewardParamsInFileOrderAndIgnoresUnknownKeys) {
   Json doc = Json::parse(WriteDeploymentJson(SmallDeployment()));
   doc["reward"]["params"] = Json{{"w_progress", 0.5}, {"w_collision", 3}};
-  doc["robot_firmware"] = "v1.2";          // unknown keys are ignored
+  doc["robot_firmware"] = "v1.2";  // unknown keys are ignored
   doc["agents"][1]["color"] = "red";
   const Deployment d = ParseDeploymentJson(doc.dump(), "mem");
   ASSERT_EQ(d.reward.params.size(), 2u);
@@ -80,13 +79,13 @@ TEST(DeploymentJsonTest, KeepsRewardParamsInFileOrderAndIgnoresUnknownKeys) {
 TEST(DeploymentJsonTest, AcceptsOptionalAndDegenerateParts) {
   Json doc = Json::parse(WriteDeploymentJson(SmallDeployment()));
   doc["map"]["lanes"] = Json::array();
-  doc["states"].erase("a1");                 // missing from states: zero rows
-  doc["states"]["a2"] = Json::array();       // no rows at all
+  doc["states"].erase("a1");            // missing from states: zero rows
+  doc["states"]["a2"] = Json::array();  // no rows at all
   doc["replans"][0].erase("predictions");
   doc["replans"][0].erase("predicted_rewards");
   doc["replans"][1]["predictions"] = nullptr;  // null = absent
-  doc["replans"][1]["step"] = 19;            // horizon past the end of the log
-  doc["agents"][1].erase("ego");             // ego defaults to false
+  doc["replans"][1]["step"] = 19;              // horizon past the end of the log
+  doc["agents"][1].erase("ego");               // ego defaults to false
   doc["reward"].erase("params");
   const Deployment d = ParseDeploymentJson(doc.dump(), "mem");
   EXPECT_EQ(d.agents[1].num_rows(), 0u);
@@ -376,8 +375,8 @@ TEST(WriteDeploymentJsonTest, RejectsAnInvalidModel) {
 }
 
 TEST(DocsExampleTest, MinimalSceneParses) {
-  const auto scenes =
-      ReadDeploymentFile(std::filesystem::path(HINDSIGHT_SOURCE_DIR) / "docs/examples/minimal_scene.json");
+  const auto scenes = ReadDeploymentFile(std::filesystem::path(HINDSIGHT_SOURCE_DIR) /
+                                         "docs/examples/minimal_scene.json");
   ASSERT_EQ(scenes.size(), 1u);
   const Deployment& d = scenes[0];
   EXPECT_EQ(d.agents.size(), 3u);

@@ -9,7 +9,6 @@
 #include <limits>
 
 #include "core/error.h"
-
 #include "core/test/error_of.h"
 
 namespace hindsight {
@@ -61,18 +60,22 @@ TEST(ScoreFilesTest, StepTablesRoundTripWithParams) {
   const StepTable t = SmallSteps();
   for (bool csv : {true, false}) {
     ScoreParams back_params;
-    const StepTable back = csv ? ParseStepTableCsv(StepTableToCsv(t, params), "mem", &back_params)
-                               : ParseStepTableJson(StepTableToJson(t, params), "mem", &back_params);
+    const StepTable back =
+        csv ? ParseStepTableCsv(StepTableToCsv(t, params), "mem", &back_params)
+            : ParseStepTableJson(StepTableToJson(t, params), "mem", &back_params);
     EXPECT_EQ(back_params, params);
     EXPECT_EQ(back.scenes, t.scenes);
     EXPECT_EQ(back.replan, t.replan);
     EXPECT_EQ(back.step, t.step);
     ASSERT_EQ(back.values.size(), t.values.size());
     for (std::size_t i = 0; i < t.values.size(); ++i)
-      if (std::isnan(t.values[i])) EXPECT_TRUE(std::isnan(back.values[i]));
-      else EXPECT_EQ(back.values[i], t.values[i]);
+      if (std::isnan(t.values[i]))
+        EXPECT_TRUE(std::isnan(back.values[i]));
+      else
+        EXPECT_EQ(back.values[i], t.values[i]);
   }
-  EXPECT_THAT(StepTableToCsv(t, params), HasSubstr("\nscene,replan,step,grm_avg,rm_avg\na,0,5,0.25,\n"));
+  EXPECT_THAT(StepTableToCsv(t, params),
+              HasSubstr("\nscene,replan,step,grm_avg,rm_avg\na,0,5,0.25,\n"));
 }
 
 TEST(ScoreFilesTest, FilesAreChosenByExtension) {
@@ -91,8 +94,9 @@ TEST(ScoreFilesTest, FilesAreChosenByExtension) {
 
 TEST(ScoreFilesTest, RejectsMalformedCsvNamingLineAndColumn) {
   const std::string good = ScoreTableToCsv(SmallTable());
-  EXPECT_THAT(ErrorOf([&] { ParseScoreTableCsv("scene,a\nx,1\n", "s.csv"); }),
-              HasSubstr("s.csv:1: first line = \"scene,a\": must start with \"# hindsight.scores/1\""));
+  EXPECT_THAT(
+      ErrorOf([&] { ParseScoreTableCsv("scene,a\nx,1\n", "s.csv"); }),
+      HasSubstr("s.csv:1: first line = \"scene,a\": must start with \"# hindsight.scores/1\""));
   std::string bad = good;
   bad.replace(bad.find("0.56"), 4, "high");
   EXPECT_THAT(ErrorOf([&] { ParseScoreTableCsv(bad, "s.csv"); }),

@@ -118,7 +118,8 @@ TEST_F(StoreTest, ReadOnlyStoreRefusesWritesAndNeverCreatesFiles) {
   }
   EXPECT_EQ(std::filesystem::last_write_time(path_), before);
   std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir_)) files.push_back(e.path().filename());
+  for (const auto& e : std::filesystem::directory_iterator(dir_))
+    files.push_back(e.path().filename());
   EXPECT_THAT(files, ::testing::ElementsAre("scenes.db"));
 }
 

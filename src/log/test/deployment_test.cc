@@ -49,20 +49,22 @@ TEST(FieldErrorMessageTest, HasHouseShape) {
             "demo.jsonl:4: format = \"x\": must be y");
 }
 
-TEST(ValidateDeploymentTest, AcceptsTheSmallScene) { EXPECT_EQ(ValidationError(SmallDeployment()), ""); }
+TEST(ValidateDeploymentTest, AcceptsTheSmallScene) {
+  EXPECT_EQ(ValidationError(SmallDeployment()), "");
+}
 
 TEST(ValidateDeploymentTest, AcceptsDegenerateButValidScenes) {
   Deployment d = SmallDeployment();
-  d.map.lanes.clear();                      // no lanes
-  d.agents[2].rows.clear();                 // an agent with no rows at all
+  d.map.lanes.clear();       // no lanes
+  d.agents[2].rows.clear();  // an agent with no rows at all
   d.agents[2].observed.clear();
-  d.agents[1].rows.resize(3);               // never observed after the first replan
+  d.agents[1].rows.resize(3);  // never observed after the first replan
   d.agents[1].observed.resize(3);
-  d.replans[0].predictions.clear();         // no predictions
-  d.replans[0].predicted_rewards.reset();   // no predicted rewards
-  d.replans[1].step = 19;                   // horizon runs past the end of the log
+  d.replans[0].predictions.clear();        // no predictions
+  d.replans[0].predicted_rewards.reset();  // no predicted rewards
+  d.replans[1].step = 19;                  // horizon runs past the end of the log
   EXPECT_EQ(ValidationError(d), "");
-  d.replans.clear();                        // no replans at all
+  d.replans.clear();  // no replans at all
   EXPECT_EQ(ValidationError(d), "");
 }
 
@@ -89,47 +91,63 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 INSTANTIATE_TEST_SUITE_P(
     Rules, ValidateDeploymentRejects,
     ::testing::Values(
-        BrokenCase{"ExecutedOutOfRange", [](Deployment& d) { d.replans[1].executed = 120; },
+        BrokenCase{"ExecutedOutOfRange",
+                   [](Deployment& d) { d.replans[1].executed = 120; },
                    {"replans[1].executed = 120: must be in [0, 3) (the number of candidates)"}},
-        BrokenCase{"NegativeExecuted", [](Deployment& d) { d.replans[0].executed = -1; },
+        BrokenCase{"NegativeExecuted",
+                   [](Deployment& d) { d.replans[0].executed = -1; },
                    {"replans[0].executed = -1"}},
-        BrokenCase{"StepPastTheLog", [](Deployment& d) { d.replans[1].step = 20; },
+        BrokenCase{"StepPastTheLog",
+                   [](Deployment& d) { d.replans[1].step = 20; },
                    {"replans[1].step = 20: must be < 20"}},
-        BrokenCase{"NegativeStep", [](Deployment& d) { d.replans[0].step = -2; },
+        BrokenCase{"NegativeStep",
+                   [](Deployment& d) { d.replans[0].step = -2; },
                    {"replans[0].step = -2: must be >= 0"}},
-        BrokenCase{"NullEgoRowAtReplan", [](Deployment& d) { d.agents[0].observed[10] = 0; },
+        BrokenCase{"NullEgoRowAtReplan",
+                   [](Deployment& d) { d.agents[0].observed[10] = 0; },
                    {"states.ego[10] = null", "replans[1].step = 10"}},
-        BrokenCase{"NoEgo", [](Deployment& d) { d.agents[0].is_ego = false; },
+        BrokenCase{"NoEgo",
+                   [](Deployment& d) { d.agents[0].is_ego = false; },
                    {"true for 0 agents", "exactly one"}},
-        BrokenCase{"TwoEgos", [](Deployment& d) { d.agents[1].is_ego = true; },
-                   {"true for 2 agents"}},
-        BrokenCase{"DuplicateAgentIds", [](Deployment& d) { d.agents[2].id = "a1"; },
+        BrokenCase{
+            "TwoEgos", [](Deployment& d) { d.agents[1].is_ego = true; }, {"true for 2 agents"}},
+        BrokenCase{"DuplicateAgentIds",
+                   [](Deployment& d) { d.agents[2].id = "a1"; },
                    {"agents[2].id = \"a1\": duplicate agent id"}},
         BrokenCase{"ZeroDt", [](Deployment& d) { d.dt_s = 0; }, {"dt_s = 0: must be > 0"}},
         BrokenCase{"NegativeDt", [](Deployment& d) { d.dt_s = -0.1; }, {"dt_s = -0.1"}},
-        BrokenCase{"ZeroAgentLength", [](Deployment& d) { d.agents[1].size.length_m = 0; },
+        BrokenCase{"ZeroAgentLength",
+                   [](Deployment& d) { d.agents[1].size.length_m = 0; },
                    {"agents[1].length_m = 0: must be > 0"}},
-        BrokenCase{"NegativeAgentWidth", [](Deployment& d) { d.agents[2].size.width_m = -1; },
+        BrokenCase{"NegativeAgentWidth",
+                   [](Deployment& d) { d.agents[2].size.width_m = -1; },
                    {"agents[2].width_m = -1"}},
-        BrokenCase{"ZeroLaneWidth", [](Deployment& d) { d.map.lanes[1].width_m = 0; },
+        BrokenCase{"ZeroLaneWidth",
+                   [](Deployment& d) { d.map.lanes[1].width_m = 0; },
                    {"map.lanes[1].width_m = 0: must be > 0"}},
-        BrokenCase{"UnknownLeftLane", [](Deployment& d) { d.map.lanes[0].left = "l9"; },
+        BrokenCase{"UnknownLeftLane",
+                   [](Deployment& d) { d.map.lanes[0].left = "l9"; },
                    {"map.lanes[0].left = \"l9\": no lane with this id"}},
-        BrokenCase{"UnknownRightLane", [](Deployment& d) { d.map.lanes[1].right = "l7"; },
+        BrokenCase{"UnknownRightLane",
+                   [](Deployment& d) { d.map.lanes[1].right = "l7"; },
                    {"map.lanes[1].right = \"l7\""}},
         BrokenCase{"UnknownSuccessor",
                    [](Deployment& d) { d.map.lanes[0].successors.push_back("l4"); },
                    {"map.lanes[0].successors[1] = \"l4\""}},
-        BrokenCase{"DuplicateLaneIds", [](Deployment& d) { d.map.lanes[1].id = "l0"; },
+        BrokenCase{"DuplicateLaneIds",
+                   [](Deployment& d) { d.map.lanes[1].id = "l0"; },
                    {"map.lanes[1].id = \"l0\": duplicate lane id"}},
-        BrokenCase{"EmptyCenterline", [](Deployment& d) { d.map.lanes[0].centerline.clear(); },
+        BrokenCase{"EmptyCenterline",
+                   [](Deployment& d) { d.map.lanes[0].centerline.clear(); },
                    {"map.lanes[0].centerline"}},
-        BrokenCase{"InfiniteState", [](Deployment& d) { d.agents[1].rows[4].x_m = kInf; },
+        BrokenCase{"InfiniteState",
+                   [](Deployment& d) { d.agents[1].rows[4].x_m = kInf; },
                    {"states.a1[4] = [inf, ", "finite"}},
         BrokenCase{"NanCandidate",
                    [](Deployment& d) { d.replans[0].candidates[6].y_m = std::nan(""); },
                    {"replans[0].candidates[1][1]", "finite"}},
-        BrokenCase{"PredictionForEgo", [](Deployment& d) { d.replans[0].predictions[0].agent = 0; },
+        BrokenCase{"PredictionForEgo",
+                   [](Deployment& d) { d.replans[0].predictions[0].agent = 0; },
                    {"replans[0].predictions.ego", "the ego has no predictions"}},
         BrokenCase{"PredictionForUnknownAgent",
                    [](Deployment& d) { d.replans[0].predictions[0].agent = 9; },
@@ -147,7 +165,8 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenCase{"NegativeProbability",
                    [](Deployment& d) { d.replans[0].predictions[0].probs[1] = -0.3; },
                    {"replans[0].predictions.a1.probs[1] = -0.3: must be >= 0"}},
-        BrokenCase{"RaggedCandidates", [](Deployment& d) { d.replans[0].candidates.pop_back(); },
+        BrokenCase{"RaggedCandidates",
+                   [](Deployment& d) { d.replans[0].candidates.pop_back(); },
                    {"replans[0].candidates = 14 rows", "3 x 5"}},
         BrokenCase{"NoCandidates",
                    [](Deployment& d) {
@@ -155,15 +174,17 @@ INSTANTIATE_TEST_SUITE_P(
                      d.replans[0].candidates.clear();
                    },
                    {"at least 1 candidate"}},
-        BrokenCase{"MaskSizeMismatch", [](Deployment& d) { d.agents[2].observed.pop_back(); },
+        BrokenCase{"MaskSizeMismatch",
+                   [](Deployment& d) { d.agents[2].observed.pop_back(); },
                    {"states.a2 = 20 rows, 19 mask entries"}},
         BrokenCase{"InfinitePredictedReward",
                    [](Deployment& d) { (*d.replans[0].predicted_rewards)[2] = -kInf; },
                    {"replans[0].predicted_rewards[2] = -inf"}},
-        BrokenCase{"NanRewardParam", [](Deployment& d) { d.reward.params[1].second = std::nan(""); },
+        BrokenCase{"NanRewardParam",
+                   [](Deployment& d) { d.reward.params[1].second = std::nan(""); },
                    {"reward.params.w_lane = nan"}},
-        BrokenCase{"EmptyRewardName", [](Deployment& d) { d.reward.name.clear(); },
-                   {"reward.name"}}),
+        BrokenCase{
+            "EmptyRewardName", [](Deployment& d) { d.reward.name.clear(); }, {"reward.name"}}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(ValidateDeploymentTest, EmptySceneIdIsNamedWithoutScenePrefix) {

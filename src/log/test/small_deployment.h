@@ -20,8 +20,8 @@ inline Deployment SmallDeployment(const std::string& scene = "small-0001") {
   d.scene = scene;
   d.dt_s = 0.1;
   d.seed = 7;
-  d.map.lanes.push_back({"l0", {{0, 0}, {50, 0}, {100, 0.25}}, 3.6, "l1", std::nullopt, {"l1"},
-                         13.9});
+  d.map.lanes.push_back(
+      {"l0", {{0, 0}, {50, 0}, {100, 0.25}}, 3.6, "l1", std::nullopt, {"l1"}, 13.9});
   d.map.lanes.push_back({"l1", {{0, 3.6}, {100, 3.6}}, 3.5, std::nullopt, "l0", {}, std::nullopt});
   constexpr int kSteps = 20;
   Agent ego{"ego", "vehicle", {4.5, 1.9}, true, {}, {}};
@@ -45,8 +45,8 @@ inline Deployment SmallDeployment(const std::string& scene = "small-0001") {
     r.horizon = 5;
     for (int k = 0; k < r.num_candidates; ++k)
       for (int h = 1; h <= r.horizon; ++h)
-        r.candidates.push_back({step + (1.0 + 0.1 * k) * h, 0.3 * (k - 1) * h / 5.0,
-                                0.02 * (k - 1), 10.0 + 0.1 * k});
+        r.candidates.push_back(
+            {step + (1.0 + 0.1 * k) * h, 0.3 * (k - 1) * h / 5.0, 0.02 * (k - 1), 10.0 + 0.1 * k});
     r.executed = step == 2 ? 1 : 2;
     HumanPrediction p;
     p.agent = 1;

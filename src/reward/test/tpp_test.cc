@@ -96,8 +96,8 @@ TEST(TppRewardTest, ProgressSaturatesWithSpeedTimesHorizon) {
   const std::vector<State> cand{{1, 0, 0, 10}, {2, 0, 0, 10}};
   EXPECT_NEAR(reward.Terms(Context(2, 10, {}), cand).progress, 0.5, 1e-15);
   // v0 = 1 is below the floor of 2 m/s: d_sat = 2·2·0.1 = 0.4 m, 2 m travelled.
-  EXPECT_NEAR(reward.Terms(Context(2, 1, {}), cand).progress,
-              2 / std::numbers::pi * std::atan(5.0), 1e-15);
+  EXPECT_NEAR(reward.Terms(Context(2, 1, {}), cand).progress, 2 / std::numbers::pi * std::atan(5.0),
+              1e-15);
 }
 
 TEST(TppRewardTest, ControlIsMeanSquaredAccelerationAndWrappedYawRate) {

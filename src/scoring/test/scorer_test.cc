@@ -26,13 +26,14 @@ Deployment SmallScene(int human_rows = 40) {
   Agent ego{"ego", "vehicle", {4.5, 1.9}, true, {}, {}};
   for (int s = 0; s < 40; ++s) ego.rows.push_back({s * 1.0, 0, 0, 10}), ego.observed.push_back(1);
   Agent human{"a1", "vehicle", {4.5, 1.9}, false, {}, {}};
-  for (int s = 0; s < human_rows; ++s) human.rows.push_back({12, 0, 0, 0}), human.observed.push_back(1);
+  for (int s = 0; s < human_rows; ++s)
+    human.rows.push_back({12, 0, 0, 0}), human.observed.push_back(1);
   d.agents = {ego, human};
   Replan r;
   r.step = 0;
   r.num_candidates = 3;
   r.horizon = 10;
-  for (int h = 1; h <= 10; ++h) r.candidates.push_back({1.0 * h, 0, 0, 10});       // cruise: hits
+  for (int h = 1; h <= 10; ++h) r.candidates.push_back({1.0 * h, 0, 0, 10});  // cruise: hits
   for (int h = 1; h <= 10; ++h) r.candidates.push_back({0.5 * h, 0, 0, 10 - 0.3 * h});  // brake
   for (int h = 1; h <= 10; ++h) r.candidates.push_back({1.0 * h, 0.8 * h, 0, 10});  // leaves road
   r.executed = 0;
@@ -68,7 +69,8 @@ TEST(ScorerTest, ScoresAgainstTheObservedFutureNotThePrediction) {
   ScoreOptions opt;
   const SceneScores s = ScoreDeployment(d, opt);
   // Independent evaluation: the observed future of a1 is its rows 1..10.
-  AgentFuture f{{4.5, 1.9}, std::vector<State>(10, State{12, 0, 0, 0}), std::vector<std::uint8_t>(10, 1)};
+  AgentFuture f{
+      {4.5, 1.9}, std::vector<State>(10, State{12, 0, 0, 0}), std::vector<std::uint8_t>(10, 1)};
   const LaneLocator lanes(d.map);
   const RewardContext ctx{d.agents[0].rows[0], {4.5, 1.9}, 0.1, 10, std::span(&f, 1), &lanes};
   TppReward tpp{TppParams{}};
@@ -78,7 +80,8 @@ TEST(ScorerTest, ScoresAgainstTheObservedFutureNotThePrediction) {
   const double rm = std::max({r[0], r[1], r[2]}) - r[0];
   EXPECT_NEAR(Column(s, opt.metrics, "rm_avg"), rm, 1e-9);
   const double z = std::exp(r[0]) + std::exp(r[1]) + std::exp(r[2]);
-  EXPECT_NEAR(Column(s, opt.metrics, "grm_avg"), (std::exp(std::max({r[0], r[1], r[2]})) - std::exp(r[0])) / z, 1e-9);
+  EXPECT_NEAR(Column(s, opt.metrics, "grm_avg"),
+              (std::exp(std::max({r[0], r[1], r[2]})) - std::exp(r[0])) / z, 1e-9);
   EXPECT_EQ(Column(s, opt.metrics, "replans"), 1);
   // Most likely mode moves 0.5 m/step away: ADE = mean of 0.5·h over h=1..10.
   EXPECT_NEAR(Column(s, opt.metrics, "ade_avg"), 2.75, 1e-12);
@@ -168,7 +171,8 @@ TEST(ScorerTest, SingleCandidateHasZeroRegret) {
 
 TEST(ScorerTest, MetricSelectionChoosesColumns) {
   const MetricSet m = MetricSet::Parse("grm, trfd");
-  EXPECT_EQ(SceneColumns(m), (std::vector<std::string>{"replans", "grm_avg", "grm_wst", "trfd_maxq", "trfd_flag"}));
+  EXPECT_EQ(SceneColumns(m),
+            (std::vector<std::string>{"replans", "grm_avg", "grm_wst", "trfd_maxq", "trfd_flag"}));
   EXPECT_EQ(m.ToString(), "grm,trfd");
   try {
     MetricSet::Parse("grm,regret");
@@ -216,7 +220,8 @@ TEST(ScorerTest, ResultsAreIdenticalWhateverTheThreadCount) {
   EXPECT_EQ(a.scenes.front(), "s0");
   EXPECT_EQ(sa.values.size(), sb.values.size());
   for (std::size_t i = 0; i < sa.values.size(); ++i)
-    EXPECT_TRUE(sa.values[i] == sb.values[i] || (std::isnan(sa.values[i]) && std::isnan(sb.values[i])));
+    EXPECT_TRUE(sa.values[i] == sb.values[i] ||
+                (std::isnan(sa.values[i]) && std::isnan(sb.values[i])));
 }
 
 }  // namespace
