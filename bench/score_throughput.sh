@@ -20,18 +20,24 @@ gen() {  # gen SCENES FILE
 [[ -f bench96.db ]] || gen 96 bench96.db
 [[ -f bench24.db ]] || gen 24 bench24.db
 cat bench96.db bench24.db > /dev/null  # warm the page cache: we measure scoring, not the disk
-run() {  # run STORE THREADS
-  local t0 t1 line
-  t0=$(date +%s.%N)
-  line=$("$hs" score "$1" --quiet --threads "$2" --out "scores-$2.csv" 2>&1 >/dev/null | tail -1)
-  t1=$(date +%s.%N)
+repeats=${REPEATS:-5}
+run() {  # run STORE THREADS: the median wall time of $repeats runs (and min / max)
+  local t0 t1 line walls=()
+  for ((i = 0; i < repeats; i++)); do
+    t0=$(date +%s.%N)
+    line=$("$hs" score "$1" --quiet --threads "$2" --out "scores-$2.csv" 2>&1 >/dev/null | tail -1)
+    t1=$(date +%s.%N)
+    walls+=("$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.4f", b - a }')")
+  done
   local evals peak
   evals=$(sed -E 's/.* ([0-9.e+]+) evaluations \(.*/\1/' <<<"$line")
   peak=$(sed -E 's/.*peak memory ([0-9.]+) MiB.*/\1/' <<<"$line")
-  awk -v s="$1" -v t="$2" -v t0="$t0" -v t1="$t1" -v e="$evals" -v p="$peak" 'BEGIN {
-    w = t1 - t0
-    printf "%-12s threads=%-2s wall=%6.3f s  evaluations=%.3g  %.3g evals/s  %.3g evals/s/core  peak=%s MiB\n", s, t, w, e, e / w, e / w / t, p
-  }'
+  printf "%s\n" "${walls[@]}" | sort -g | awk -v s="$1" -v t="$2" -v e="$evals" -v p="$peak" '
+    { w[NR] = $1 }
+    END {
+      m = (NR % 2) ? w[(NR + 1) / 2] : (w[NR / 2] + w[NR / 2 + 1]) / 2
+      printf "%-12s threads=%-2s wall median %.3f s (min %.3f, max %.3f, %d runs)  evaluations=%.3g  %.3g evals/s  %.3g evals/s/core  peak=%s MiB\n", s, t, m, w[1], w[NR], NR, e, e / m, e / m / t, p
+    }'
 }
 cores=$(nproc)
 run bench96.db 1
