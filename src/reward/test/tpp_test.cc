@@ -164,6 +164,34 @@ TEST(TppRewardTest, FastEvaluationMatchesExactOnRandomTraffic) {
   EXPECT_LE(worst, 1e-12);  // skipped mass <= 1e-18: only summation order differs
 }
 
+// With one other agent the skip distance is d_cut = ln(1e18 · w_collision)/κ
+// ≈ 10.9 m beyond the ego's circumradius. An agent 20 m ahead (gap 16 m) is
+// skipped by the fast path (its exact kernel σ(-64) ≈ 1.6e-28 is not zero);
+// one 8 m ahead (gap 4 m) is not. Both rewards equal the exact ones to 1e-15.
+TEST(TppRewardTest, FastPathSkipsOnlyNegligiblyCloseAgents) {
+  const int H = 3;
+  const std::vector<State> cand(H, State{0, 0, 0, 0});
+  TppReward reward(TppParams{});
+  for (double x : {8.0, 20.0}) {
+    std::vector<AgentFuture> others{StillAgent(x, 0.0, H)};
+    const RewardContext ctx = Context(H, 0, others);
+    std::vector<double> fast(1), exact(1);
+    reward.Evaluate(ctx, cand, fast);
+    reward.EvaluateExact(ctx, cand, exact);
+    EXPECT_NEAR(fast[0], exact[0], 1e-15) << x;
+    const double collision = reward.Terms(ctx, cand).collision;
+    EXPECT_NEAR(collision, Sigmoid(-4 * (x - 4.0)), 1e-30) << x;
+    EXPECT_GT(collision, 0.0);
+  }
+  // The far agent's contribution is below float64 resolution of the reward:
+  // skipping it leaves the reward bit-identical to the no-agent reward.
+  std::vector<AgentFuture> far{StillAgent(20.0, 0.0, H)};
+  std::vector<double> with_far(1), without(1);
+  reward.Evaluate(Context(H, 0, far), cand, with_far);
+  reward.Evaluate(Context(H, 0, {}), cand, without);
+  EXPECT_EQ(with_far[0], without[0]);
+}
+
 TEST(RewardRegistryTest, CreatesTppAndRejectsUnknownNames) {
   EXPECT_EQ(CreateReward("tpp", {}, "f")->name(), "tpp");
   try {
