@@ -4,13 +4,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
-#include "log/scene_source.h"
 
 namespace hindsight::cli {
 

@@ -23,7 +23,10 @@ class Progress {
   /// Draws the final line (if enabled) and stops drawing.
   void Finish();
 
-  std::size_t done() const { return done_; }
+  std::size_t done() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return done_;
+  }
   double ElapsedSeconds() const;
 
  private:
@@ -37,7 +40,7 @@ class Progress {
   std::size_t done_ = 0;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
 };
 
 /// Formats seconds as "1h02m", "3m05s" or "12.3s".
