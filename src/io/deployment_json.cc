@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
@@ -69,8 +70,24 @@ std::string_view NonFiniteLiteralAt(std::string_view text, std::size_t at, std::
 
 // Parses JSON text; turns nlohmann's errors into one InvalidInput line.
 Json ParseJsonText(std::string_view text, const std::string& source) {
+  // Keys must be unique within an object (nlohmann would keep the last one
+  // silently, e.g. two "a1" entries of `states`).
+  std::vector<std::set<std::string>> keys;
+  const Json::parser_callback_t unique_keys = [&](int, Json::parse_event_t event, Json& parsed) {
+    if (event == Json::parse_event_t::object_start) {
+      keys.emplace_back();
+    } else if (event == Json::parse_event_t::object_end) {
+      keys.pop_back();
+    } else if (event == Json::parse_event_t::key && !keys.empty()) {
+      const std::string key = parsed.get<std::string>();
+      if (!keys.back().insert(key).second)
+        ThrowInvalid("{}: {}duplicate key \"{}\" in one JSON object: keys must be unique", source,
+                     SceneHint(text, text.size()), key);
+    }
+    return true;
+  };
   try {
-    return Json::parse(text.begin(), text.end());
+    return Json::parse(text.begin(), text.end(), unique_keys);
   } catch (const Json::parse_error& e) {
     // e.byte is 1-based: the character nlohmann could not read.
     std::size_t at = 0;

@@ -420,3 +420,22 @@ TEST(DocsExampleTest, InlineExampleOfTheFormatDocParses) {
 
 }  // namespace
 }  // namespace hindsight
+
+namespace hindsight {
+namespace {
+
+// Two entries for one agent in `states` must not silently keep the last one.
+TEST(DeploymentJsonTest, RejectsDuplicateKeysInAnObject) {
+  std::string text = WriteDeploymentJson(testing::SmallDeployment("dup"));
+  const std::size_t states = text.find("\"states\":{");
+  ASSERT_NE(states, std::string::npos);
+  const std::size_t first = text.find('"', states + 10);  // the first agent id of states
+  const std::size_t close = text.find('"', first + 1);
+  const std::string id = text.substr(first, close - first + 1);
+  text.insert(states + 10, id + ":[],");
+  const std::string error = ParseError(text);
+  EXPECT_THAT(error, HasSubstr("demo.json: scene \"dup\": duplicate key " + id));
+}
+
+}  // namespace
+}  // namespace hindsight
