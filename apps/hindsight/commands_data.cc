@@ -161,7 +161,12 @@ void AddExportCommand(CLI::App& app) {
     } else {
       std::ofstream out(args->out, std::ios::binary | std::ios::trunc);
       if (!out) ThrowIo("{}: cannot write", args->out);
-      for (const auto& id : ids) WriteDeploymentJsonLine(store.GetScene(id), out);
+      Progress progress("export", ids.size(), "scenes");
+      for (const auto& id : ids) {
+        WriteDeploymentJsonLine(store.GetScene(id), out);
+        progress.Advance();
+      }
+      progress.Finish();
       if (!out.flush()) ThrowIo("{}: write failed", args->out);
     }
     std::fprintf(stderr, "export: wrote %zu scenes to %s\n", ids.size(), args->out.c_str());
