@@ -12,10 +12,10 @@
 
 #include "core/error.h"
 #include "core/test/error_of.h"
+#include "core/test/temp_dir_test_base.h"
 #include "io/deployment_json.h"
 #include "io/store.h"
 #include "log/test/small_deployment.h"
-
 namespace hindsight {
 namespace {
 
@@ -30,17 +30,13 @@ std::string ReadBytes(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-class ImportTest : public ::testing::Test {
+class ImportTest : public testing::TempDirTest {
  protected:
+  ImportTest() : TempDirTest("hindsight-import") {}
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("hindsight-import-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    TempDirTest::SetUp();
     store_ = (dir_ / "scenes.db").string();
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   // Writes scenes to dir_/name (.json: one document, else JSON Lines).
   std::string Write(const std::string& name, const std::vector<Deployment>& scenes) const {
@@ -57,7 +53,6 @@ class ImportTest : public ::testing::Test {
     return DeploymentStore::Open(store_, Mode::kReadOnly).SceneIds();
   }
 
-  std::filesystem::path dir_;
   std::string store_;
 };
 

@@ -14,9 +14,9 @@
 
 #include "core/error.h"
 #include "core/test/error_of.h"
+#include "core/test/temp_dir_test_base.h"
 #include "io/deployment_json.h"
 #include "log/test/small_deployment.h"
-
 namespace hindsight {
 namespace {
 
@@ -26,19 +26,15 @@ using ::testing::HasSubstr;
 using testing::SmallDeployment;
 using Mode = DeploymentStore::Mode;
 
-class StoreTest : public ::testing::Test {
+class StoreTest : public testing::TempDirTest {
  protected:
+  StoreTest() : TempDirTest("hindsight-store") {}
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("hindsight-store-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    TempDirTest::SetUp();
     path_ = dir_ / "scenes.db";
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
-  std::filesystem::path dir_, path_;
+  std::filesystem::path path_;
 };
 
 TEST_F(StoreTest, PutThenGetReturnsAnEqualScene) {
