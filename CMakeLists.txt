@@ -38,15 +38,10 @@ endif()
 include(cmake/HindsightModule.cmake)
 
 # Modules, bottom-up. Each may depend only on modules listed before it.
-add_subdirectory(src/core)
-add_subdirectory(src/geometry)
-add_subdirectory(src/map)
-add_subdirectory(src/log)
-add_subdirectory(src/reward)
-add_subdirectory(src/metrics)
-add_subdirectory(src/io)
-add_subdirectory(src/scoring)
-add_subdirectory(src/experiments)
+foreach(module core geometry map dynamics log reward metrics io scoring traffic prediction
+               planning sim report experiments)
+  add_subdirectory(src/${module})
+endforeach()
 add_subdirectory(apps/hindsight)
 
 if(HINDSIGHT_BUILD_BENCH)

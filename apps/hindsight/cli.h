@@ -55,5 +55,7 @@ void AddExportCommand(CLI::App& app);
 void AddScoreCommand(CLI::App& app);
 void AddMineCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
+void AddSimulateCommand(CLI::App& app);
+void AddRenderCommand(CLI::App& app);
 
 }  // namespace hindsight::cli

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   cli::AddScoreCommand(app);
   cli::AddMineCommand(app);
   cli::AddCompareCommand(app);
+  cli::AddSimulateCommand(app);
+  cli::AddRenderCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
