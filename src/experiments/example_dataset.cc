@@ -8,6 +8,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "metrics/trfd.h"
 #include "reward/tpp.h"
 
 namespace hindsight {
@@ -323,28 +324,10 @@ Deployment MakeExampleScene(const ExampleOptions& o, int index) {
     }
     if (!predicted.empty()) {
       // predicted_rewards are equally weighted samples (DESIGN §4.1): 20 joint
-      // samples shared among the three joint modes in proportion to their
-      // weight (largest remainder), each carrying that mode's reward.
-      constexpr int kSamples = 20;
-      std::array<int, 3> count{};
-      std::array<double, 3> remainder{};
-      int assigned = 0;
-      for (int m = 0; m < 3; ++m) {
-        const double exact = kSamples * mode_weight[m] / total_weight;
-        count[m] = static_cast<int>(std::floor(exact));
-        remainder[m] = exact - count[m];
-        assigned += count[m];
-      }
-      while (assigned < kSamples) {
-        const int m = static_cast<int>(std::max_element(remainder.begin(), remainder.end()) -
-                                       remainder.begin());
-        ++count[m];
-        remainder[m] = -1.0;
-        ++assigned;
-      }
-      std::vector<double> samples;
-      for (int m = 0; m < 3; ++m) samples.insert(samples.end(), count[m], per_mode[m][r.executed]);
-      r.predicted_rewards = std::move(samples);
+      // samples shared among the three joint modes in proportion to their weight.
+      const std::array<double, 3> executed_rewards{per_mode[0][r.executed], per_mode[1][r.executed],
+                                                   per_mode[2][r.executed]};
+      r.predicted_rewards = EquallyWeightedSamples(executed_rewards, mode_weight, 20);
     }
     // Execute the chosen candidate until the next replan.
     for (int h = 1; h <= o.replan_every_steps && step + h < num_steps; ++h) {

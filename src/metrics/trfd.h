@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <span>
+#include <vector>
 
 namespace hindsight {
 
@@ -30,6 +31,16 @@ struct TrfdResult {
 /// Throws InvalidInput unless 0 < p < 1 and every reward (and r_exec) is finite.
 std::optional<TrfdResult> ComputeTrfd(std::span<const double> predicted_rewards, double r_exec,
                                       double p = kDefaultTrfdP);
+
+/// Turns per-mode values with probabilities into `samples` equally weighted
+/// samples (the form `predicted_rewards` takes, DESIGN §4.1): mode m gets
+/// round(samples · w_m / Σw) copies of values[m] by largest remainder (ties to
+/// the lower mode), so the counts sum to `samples` exactly. Weights that sum
+/// to 0 put every sample on mode 0.
+/// Throws InvalidInput when values and weights differ in size or are empty, a
+/// weight is negative or not finite, or samples < 1.
+std::vector<double> EquallyWeightedSamples(std::span<const double> values,
+                                           std::span<const double> weights, int samples);
 
 /// TRFD of a scene (DESIGN §4.3): flagged when any replan is; its ranking
 /// score is the max q over replans.

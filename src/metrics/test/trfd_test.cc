@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -58,6 +59,32 @@ TEST(TrfdTest, SceneIsFlaggedWhenAnyReplanIsAndScoresMaxQ) {
   EXPECT_FALSE(AggregateTrfd(calm)->flagged);
   EXPECT_DOUBLE_EQ(AggregateTrfd(calm)->max_q, 0.6);
   EXPECT_FALSE(AggregateTrfd({}).has_value());
+}
+
+TEST(EquallyWeightedSamplesTest, SharesSamplesByLargestRemainder) {
+  // 0.6 / 0.25 / 0.15 of 20 samples: exactly 12, 5, 3 copies.
+  const std::vector<double> values{-1.0, -2.0, -3.0};
+  const std::vector<double> weights{0.6, 0.25, 0.15};
+  const auto s = EquallyWeightedSamples(values, weights, 20);
+  ASSERT_EQ(s.size(), 20u);
+  EXPECT_EQ(std::count(s.begin(), s.end(), -1.0), 12);
+  EXPECT_EQ(std::count(s.begin(), s.end(), -2.0), 5);
+  EXPECT_EQ(std::count(s.begin(), s.end(), -3.0), 3);
+  // 1/3 each of 10: floors 3,3,3; the one left goes to the lowest mode on a tie.
+  const auto t = EquallyWeightedSamples(values, std::vector<double>{1, 1, 1}, 10);
+  EXPECT_EQ(std::count(t.begin(), t.end(), -1.0), 4);
+  EXPECT_EQ(std::count(t.begin(), t.end(), -3.0), 3);
+  // Unnormalised weights; zero total goes to mode 0.
+  EXPECT_EQ(EquallyWeightedSamples(values, std::vector<double>{0, 0, 0}, 4),
+            (std::vector<double>{-1, -1, -1, -1}));
+}
+
+TEST(EquallyWeightedSamplesTest, RejectsBadInput) {
+  const std::vector<double> v{1.0, 2.0};
+  EXPECT_THROW(EquallyWeightedSamples(v, std::vector<double>{1.0}, 5), InvalidInput);
+  EXPECT_THROW(EquallyWeightedSamples(v, std::vector<double>{1.0, -1.0}, 5), InvalidInput);
+  EXPECT_THROW(EquallyWeightedSamples(v, std::vector<double>{1.0, 1.0}, 0), InvalidInput);
+  EXPECT_THROW(EquallyWeightedSamples({}, {}, 3), InvalidInput);
 }
 
 }  // namespace
