@@ -1,4 +1,6 @@
-# Module prediction: being built (see its headers).
-add_library(hindsight_prediction INTERFACE)
-add_library(hindsight::prediction ALIAS hindsight_prediction)
-target_include_directories(hindsight_prediction INTERFACE ${PROJECT_SOURCE_DIR}/src)
+# Prediction (DESIGN §4): the ego-conditioned batched predictor interface, the
+# constant-velocity baseline, the reactive IDM rollout and the spec registry.
+hindsight_module(NAME prediction
+  SOURCES predictor.cc constant_velocity.cc registry.cc
+  DEPS hindsight::map hindsight::traffic
+  TESTS test/predictor_test.cc test/constant_velocity_test.cc test/registry_test.cc)
