@@ -1,4 +1,4 @@
 hindsight_module(NAME scoring
-  SOURCES scorer.cc
+  SOURCES replay.cc scorer.cc
   DEPS hindsight::log hindsight::reward hindsight::metrics
-  TESTS test/scorer_test.cc)
+  TESTS test/replay_test.cc test/scorer_test.cc)

@@ -16,6 +16,7 @@
 #include "metrics/regret.h"
 #include "metrics/trfd.h"
 #include "reward/reward.h"
+#include "scoring/replay.h"
 
 namespace hindsight {
 namespace {
@@ -28,20 +29,6 @@ struct StepValues {
   double ade = kNaN, minade = kNaN, fde = kNaN, minfde = kNaN;
   double trfd_q = kNaN, trfd_flag = kNaN;
 };
-
-// The observed futures of every non-ego agent over a replan's horizon: row h
-// is the agent's state at step + h + 1, like the candidates' rows.
-std::vector<AgentFuture> ObservedFutures(const Deployment& d, const Replan& r, int ego) {
-  std::vector<AgentFuture> futures;
-  futures.reserve(d.agents.size());
-  for (int j = 0; j < static_cast<int>(d.agents.size()); ++j) {
-    if (j == ego) continue;
-    AgentFuture& f = futures.emplace_back();
-    f.size = d.agents[j].size;
-    d.agents[j].Window(r.step + 1, r.horizon, &f.states, &f.observed);
-  }
-  return futures;
-}
 
 // Mean displacement errors over the humans with predictions and an observed
 // row in the horizon (DESIGN §4.3); nullopt when none has.
@@ -138,17 +125,12 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
   const MetricSet& m = options.metrics;
   SceneScores out;
   out.scene = d.scene;
-  const int ego = d.ego_index();
   std::unique_ptr<Reward> reward;
-  if (m.NeedsRewards()) {
-    const std::string where = origin.empty() ? fmt::format("scene \"{}\"", d.scene)
-                                             : fmt::format("{}: scene \"{}\"", origin, d.scene);
-    reward = CreateReward(d.reward.name, d.reward.params, where);
-  }
+  if (m.NeedsRewards()) reward = CreateSceneReward(d, origin);
   const LaneLocator lanes = m.NeedsRewards() ? LaneLocator(d.map) : LaneLocator();
+  const ReplayOptions replay_options{options.beta, options.exact_reward};
 
   std::vector<StepValues> steps(d.replans.size());
-  std::vector<double> rewards;
   std::vector<TrfdResult> trfd_steps;
   for (std::size_t t = 0; t < d.replans.size(); ++t) {
     const Replan& r = d.replans[t];
@@ -156,16 +138,7 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
     out.evaluations +=
         static_cast<std::uint64_t>(r.num_candidates) * r.horizon * (d.agents.size() - 1);
     if (m.NeedsRewards()) {
-      const std::vector<AgentFuture> futures = ObservedFutures(d, r, ego);
-      const RewardContext ctx{
-          d.agents[ego].rows[r.step], d.agents[ego].size, d.dt_s, r.horizon, futures, &lanes};
-      rewards.assign(r.num_candidates, 0.0);
-      if (options.exact_reward) {
-        reward->EvaluateExact(ctx, r.candidates, rewards);
-      } else {
-        reward->Evaluate(ctx, r.candidates, rewards);
-      }
-      const RegretResult regret = ComputeRegret(rewards, r.executed, options.beta);
+      const RegretResult regret = ReplayReplan(d, r, *reward, lanes, replay_options).regret;
       v.grm = regret.grm;
       v.rm = regret.rm;
       v.r_exec = regret.r_exec;

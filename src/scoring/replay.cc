@@ -1,0 +1,68 @@
+#include "scoring/replay.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace hindsight {
+
+std::string ReplayOptions::Validate() const {
+  if (!(std::isfinite(beta) && beta >= 0))
+    return fmt::format("beta = {}: must be finite and >= 0", beta);
+  return {};
+}
+
+std::vector<AgentFuture> ObservedFutures(const Deployment& d, const Replan& r, int ego) {
+  std::vector<AgentFuture> futures;
+  futures.reserve(d.agents.size());
+  for (int j = 0; j < static_cast<int>(d.agents.size()); ++j) {
+    if (j == ego) continue;
+    AgentFuture& f = futures.emplace_back();
+    f.size = d.agents[j].size;
+    d.agents[j].Window(r.step + 1, r.horizon, &f.states, &f.observed);
+  }
+  return futures;
+}
+
+std::unique_ptr<Reward> CreateSceneReward(const Deployment& d, const std::string& origin) {
+  const std::string where = origin.empty() ? fmt::format("scene \"{}\"", d.scene)
+                                           : fmt::format("{}: scene \"{}\"", origin, d.scene);
+  return CreateReward(d.reward.name, d.reward.params, where);
+}
+
+ReplanReplay ReplayReplan(const Deployment& d, const Replan& r, const Reward& reward,
+                          const LaneLocator& lanes, const ReplayOptions& options) {
+  if (const std::string why = options.Validate(); !why.empty())
+    ThrowInvalid("replay options: {}", why);
+  const int ego = d.ego_index();
+  const std::vector<AgentFuture> futures = ObservedFutures(d, r, ego);
+  const RewardContext ctx{
+      d.agents[ego].rows[r.step], d.agents[ego].size, d.dt_s, r.horizon, futures, &lanes};
+  ReplanReplay out;
+  out.rewards.assign(r.num_candidates, 0.0);
+  if (options.exact_reward) {
+    reward.EvaluateExact(ctx, r.candidates, out.rewards);
+  } else {
+    reward.Evaluate(ctx, r.candidates, out.rewards);
+  }
+  out.probabilities.assign(r.num_candidates, 0.0);
+  ChoiceProbabilities(out.rewards, options.beta, out.probabilities);
+  out.regret = ComputeRegret(out.rewards, r.executed, options.beta);
+  return out;
+}
+
+std::vector<ReplanReplay> ReplayScene(const Deployment& d, const ReplayOptions& options,
+                                      const std::string& origin) {
+  if (const std::string why = options.Validate(); !why.empty())
+    ThrowInvalid("replay options: {}", why);
+  const std::unique_ptr<Reward> reward = CreateSceneReward(d, origin);
+  const LaneLocator lanes(d.map);
+  std::vector<ReplanReplay> out;
+  out.reserve(d.replans.size());
+  for (const Replan& r : d.replans) out.push_back(ReplayReplan(d, r, *reward, lanes, options));
+  return out;
+}
+
+}  // namespace hindsight

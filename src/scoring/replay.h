@@ -1,0 +1,63 @@
+// Replays one replanning step of a deployment in hindsight (DESIGN §1): every
+// candidate's reward against what the humans really did, their Luce-Shepard
+// probabilities, and the regret of the executed candidate. The scorer reduces
+// these to scores; the report module draws them. One implementation for both.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "log/deployment.h"
+#include "metrics/regret.h"
+#include "reward/reward.h"
+
+namespace hindsight {
+
+/// How a replan is replayed.
+struct ReplayOptions {
+  double beta = 1.0;          ///< Luce-Shepard rationality, 1 / reward units (finite, >= 0)
+  bool exact_reward = false;  ///< use the slow float64 reference reward (Reward::EvaluateExact)
+
+  /// Empty when valid, else "beta = -1: must be finite and >= 0".
+  std::string Validate() const;
+};
+
+/// The observed futures of the non-ego agents over replan `r`'s horizon, in
+/// Deployment::agents order with the ego left out: futures[j] belongs to
+/// agent j (j < ego) or j + 1 (j >= ego); row h is the agent's state at
+/// r.step + h + 1, like the candidates' rows, masked where unobserved.
+/// `ego` is d.ego_index().
+std::vector<AgentFuture> ObservedFutures(const Deployment& d, const Replan& r, int ego);
+
+/// What one replan looks like in hindsight.
+struct ReplanReplay {
+  /// r_k = R(a_k, observed futures, ego state at the step, map), reward units; [K].
+  std::vector<double> rewards;
+  /// P(a_k) = exp(beta r_k) / sum_j exp(beta r_j) (ChoiceProbabilities); [K], sums to 1.
+  std::vector<double> probabilities;
+  /// RM, GRM, executed and hindsight-best index (ties to the lowest), r_exec,
+  /// r_best, p_exec, p_best, as ComputeRegret gives them.
+  RegretResult regret;
+};
+
+/// Creates the reward named in the log (d.reward). Throws InvalidInput
+/// "<origin>: scene "<id>": reward.name = ..." for an unregistered reward or
+/// a bad parameter; `origin` (the scene's file, may be empty) prefixes it.
+std::unique_ptr<Reward> CreateSceneReward(const Deployment& d, const std::string& origin = "");
+
+/// Replays replan `r` of `d`: rewards of its K candidates against the observed
+/// futures (ObservedFutures), their choice probabilities and the regret.
+/// `reward` is the scene's reward (CreateSceneReward), `lanes` a LaneLocator
+/// over d.map, both built once per scene by the caller. Preconditions: `d` is
+/// valid (ValidateDeployment) and `r` one of its replans. Throws InvalidInput
+/// for invalid options (message names the field and value).
+ReplanReplay ReplayReplan(const Deployment& d, const Replan& r, const Reward& reward,
+                          const LaneLocator& lanes, const ReplayOptions& options);
+
+/// ReplayReplan for every replan of `d`, in order (builds the reward and lane
+/// locator once). Throws InvalidInput as CreateSceneReward and ReplayReplan do.
+std::vector<ReplanReplay> ReplayScene(const Deployment& d, const ReplayOptions& options,
+                                      const std::string& origin = "");
+
+}  // namespace hindsight
