@@ -1,4 +1,4 @@
 hindsight_module(NAME map
-  SOURCES road_map.cc
+  SOURCES road_map.cc lane_geometry.cc
   DEPS hindsight::geometry
-  TESTS test/road_map_test.cc)
+  TESTS test/road_map_test.cc test/lane_geometry_test.cc)

@@ -3,6 +3,8 @@
 // drivers, the planner and the predictors.
 #pragma once
 
+#include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/types.h"
@@ -15,11 +17,19 @@ namespace hindsight {
 /// last; lateral offsets are positive to the LEFT of the direction of travel.
 /// Beyond either end the curve continues along its end segment, so s may be
 /// negative or exceed length_m() (agents that run off a lane stay defined).
+///
+/// Queries are exact and cheap: Project scans only the blocks of
+/// kBlockSegments consecutive segments whose bounding box can hold a point
+/// nearer than the best found so far (O(n / kBlockSegments) box tests plus a
+/// few blocks of segments per query); the other queries are O(log n).
 class LaneCurve {
  public:
+  /// Segments per bounding-box block of Project's pruned scan.
+  static constexpr int kBlockSegments = 8;
+
   LaneCurve() = default;
-  /// Throws InvalidInput unless `points` has >= 2 points and every
-  /// consecutive pair is distinct (> 1e-9 m apart).
+  /// Throws InvalidInput unless `points` has >= 2 points, all finite, and
+  /// every consecutive pair is distinct (> 1e-9 m apart).
   explicit LaneCurve(std::vector<Point2> points);
 
   /// Frenet coordinates of a point.
@@ -27,32 +37,62 @@ class LaneCurve {
     double s_m = 0.0;        ///< arc length of the foot point (extended past the ends)
     double lateral_m = 0.0;  ///< signed offset, + left of the direction of travel
     int segment = 0;         ///< index of the segment the foot lies on
+    /// Distance (m) from the point to the polyline itself (segments clamped
+    /// at the ends, as the `tpp` lane term measures it): equals |lateral_m|
+    /// except beyond the ends and in the wedge outside a corner.
+    double distance_m = 0.0;
   };
 
   double length_m() const { return cumulative_m_.empty() ? 0.0 : cumulative_m_.back(); }
   const std::vector<Point2>& points() const { return points_; }
   bool empty() const { return points_.empty(); }
+  int num_segments() const { return empty() ? 0 : static_cast<int>(points_.size()) - 1; }
 
-  /// Nearest point of the curve (ties to the lower segment); s extended
-  /// linearly past the ends when the foot falls beyond them.
+  /// Frenet coordinates of `p` (finite). The segment is the one nearest to p
+  /// (distance to the segment clamped at its ends; ties to the lower index).
+  /// The foot is the nearest point of that segment, except on the first
+  /// (last) segment, whose line is extended before the start (past the end):
+  /// there s < 0 (s > length_m()) and lateral_m is the perpendicular offset
+  /// from the extended line. When the foot is an interior vertex (p lies in
+  /// the wedge outside a corner), |lateral_m| is the distance to that vertex,
+  /// on the side given by the bisector of the two segments.
+  /// Precondition: !empty().
   Frenet Project(const Point2& p) const;
   /// The point at arc length s (extrapolated past the ends) offset by
-  /// `lateral_m` along the left normal.
+  /// `lateral_m` along the left normal of the segment containing s.
+  /// Precondition: !empty().
   Point2 PointAt(double s_m, double lateral_m = 0.0) const;
   /// Direction of travel at arc length s (rad; the heading of the segment
-  /// containing s, clamped to the end segments).
+  /// containing s, clamped to the end segments; a vertex belongs to the
+  /// segment that starts there). Precondition: !empty().
   double HeadingAt(double s_m) const;
-  /// Signed curvature at s (1/m, + for a left turn), from the heading change
-  /// between the neighbouring segments; 0 on a straight polyline.
+  /// Signed curvature at s (1/m, + for a left turn): at each interior vertex
+  /// the curvature of the circle through it and its two neighbours (so a
+  /// sampled circle of radius R gives exactly 1/R), at the end points that of
+  /// the adjacent interior vertex, linearly interpolated in s along each
+  /// segment and clamped past the ends; 0 on a straight polyline or a single
+  /// segment. Precondition: !empty().
   double CurvatureAt(double s_m) const;
+  /// Index of the segment containing arc length s (clamped to the end
+  /// segments; a vertex belongs to the segment that starts there).
+  /// Precondition: !empty().
+  int SegmentAt(double s_m) const;
+  /// Heading (rad) of segment `segment`, in [0, num_segments()).
+  double SegmentHeading(int segment) const;
   /// This curve followed by `next` (its first point dropped when it equals
-  /// this curve's last point within 1e-6 m).
+  /// this curve's last point within 1e-6 m; otherwise the joint is a new
+  /// segment). An empty operand yields the other.
   LaneCurve Concatenated(const LaneCurve& next) const;
 
  private:
-  int SegmentAt(double s_m) const;
+  struct Box {
+    double min_x, min_y, max_x, max_y;
+  };
   std::vector<Point2> points_;
-  std::vector<double> cumulative_m_;  ///< [points]: arc length at each point
+  std::vector<double> cumulative_m_;      ///< [points]: arc length at each point
+  std::vector<Point2> direction_;         ///< [segments]: unit direction of each segment
+  std::vector<double> vertex_curvature_;  ///< [points]: see CurvatureAt
+  std::vector<Box> blocks_;               ///< [ceil(segments / kBlockSegments)]
 };
 
 /// An indexed view of a RoadMap: lane curves and the lane graph by index.
@@ -60,8 +100,10 @@ class LaneCurve {
 class LaneNetwork {
  public:
   LaneNetwork() = default;
-  /// Throws InvalidInput when a lane has < 2 distinct centreline points or a
-  /// left/right/successor id names no lane.
+  /// Consecutive centreline points closer than 1e-9 m are merged (a log may
+  /// repeat a point). Throws InvalidInput, naming the lane, when lane ids are
+  /// duplicated, a lane has < 2 distinct or non-finite centreline points, a
+  /// width is not finite and > 0, or a left/right/successor id names no lane.
   explicit LaneNetwork(const RoadMap& map);
 
   int num_lanes() const { return static_cast<int>(curves_.size()); }
@@ -79,8 +121,11 @@ class LaneNetwork {
   int Find(const std::string& id) const;
 
   /// The lane an agent at `pose` most plausibly drives in: among lanes whose
-  /// centreline is within half a width (+ `slack_m`) and whose direction is
-  /// within 60° of the heading, the nearest; -1 when none qualifies.
+  /// centreline polyline is within half a width + `slack_m` of the position
+  /// (Frenet::distance_m, inclusive) and whose direction at the foot point
+  /// is within 60° of the heading (inclusive), the nearest; ties to the lower
+  /// index; -1 when none qualifies. Lanes whose bounding box is farther than
+  /// the bound are skipped without projecting.
   int LaneOf(const State& pose, double slack_m = 0.5) const;
 
   /// The nearest-lane locator of the `tpp` lane term, over the same map.
@@ -93,6 +138,8 @@ class LaneNetwork {
   std::vector<double> speed_limits_mps_;  ///< NaN when none
   std::vector<int> left_, right_;
   std::vector<std::vector<int>> successors_, predecessors_;
+  std::vector<double> box_min_x_, box_min_y_, box_max_x_, box_max_y_;  ///< [lanes]
+  std::unordered_map<std::string, int> index_of_;
   LaneLocator locator_;
 };
 
