@@ -370,6 +370,17 @@ Deployment Reader::ParseScene(const Json& doc) {
   d.replans.reserve(replans.size());
   for (std::size_t i = 0; i < replans.size(); ++i)
     d.replans.push_back(ParseReplan(replans[i], Index("replans", i), d));
+
+  if (const Json* measures = Optional(doc, "closed_loop")) {
+    Object(*measures, "closed_loop");
+    for (const auto& [name, value] : measures->items())
+      d.closed_loop.emplace_back(name, Number(value, "closed_loop." + name));
+  }
+  if (const Json* provenance = Optional(doc, "provenance")) {
+    Object(*provenance, "provenance");
+    for (const auto& [key, value] : provenance->items())
+      d.provenance.emplace_back(key, String(value, "provenance." + key));
+  }
   return d;
 }
 
@@ -455,6 +466,16 @@ Json SceneToJson(const Deployment& d) {
     replans.push_back(std::move(rj));
   }
   doc["replans"] = std::move(replans);
+  if (!d.closed_loop.empty()) {
+    Json measures = Json::object();
+    for (const auto& [name, value] : d.closed_loop) measures[name] = value;
+    doc["closed_loop"] = std::move(measures);
+  }
+  if (!d.provenance.empty()) {
+    Json provenance = Json::object();
+    for (const auto& [key, value] : d.provenance) provenance[key] = value;
+    doc["provenance"] = std::move(provenance);
+  }
   return doc;
 }
 

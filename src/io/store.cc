@@ -48,10 +48,18 @@ CREATE TABLE predictions (scene INTEGER NOT NULL, replan INTEGER NOT NULL, idx I
                           agent INTEGER NOT NULL, num_modes INTEGER NOT NULL,
                           horizon INTEGER NOT NULL, probs BLOB NOT NULL, modes BLOB NOT NULL,
                           PRIMARY KEY (scene, replan, idx));
+CREATE TABLE scene_info (scene INTEGER NOT NULL, idx INTEGER NOT NULL, name TEXT NOT NULL,
+                         number REAL, text TEXT, PRIMARY KEY (scene, idx));
 )sql";
 
-constexpr const char* kChildTables[] = {"reward_params", "lanes", "agents", "replans",
-                                        "predictions"};
+// Added after the first stores were written: created on a writable open when
+// missing; a read-only open of a store without it reads no extras.
+constexpr const char* kSceneInfoTable =
+    "CREATE TABLE IF NOT EXISTS scene_info (scene INTEGER NOT NULL, idx INTEGER NOT NULL, "
+    "name TEXT NOT NULL, number REAL, text TEXT, PRIMARY KEY (scene, idx))";
+
+constexpr const char* kChildTables[] = {"reward_params", "lanes",       "agents",
+                                        "replans",       "predictions", "scene_info"};
 
 // The statements a connection prepares (lazily) and reuses.
 enum StatementId : int {
@@ -64,6 +72,7 @@ enum StatementId : int {
   kSelectAgents,
   kSelectReplans,
   kSelectPredictions,
+  kSelectInfo,
   kInsertScene,
   kUpdateScene,
   kInsertParam,
@@ -71,6 +80,7 @@ enum StatementId : int {
   kInsertAgent,
   kInsertReplan,
   kInsertPrediction,
+  kInsertInfo,
   kNumStatements
 };
 
@@ -88,6 +98,7 @@ constexpr std::array<const char*, kNumStatements> kSql = {
     "predicted_rewards FROM replans WHERE scene = ?1 ORDER BY idx",
     "SELECT replan, agent, num_modes, horizon, probs, modes "
     "FROM predictions WHERE scene = ?1 ORDER BY replan, idx",
+    "SELECT name, number, text FROM scene_info WHERE scene = ?1 ORDER BY idx",
     "INSERT INTO scenes (id, dt_s, seed, reward_name) VALUES (?1, ?2, ?3, ?4)",
     "UPDATE scenes SET dt_s = ?2, seed = ?3, reward_name = ?4 WHERE scene = ?1",
     "INSERT INTO reward_params VALUES (?1, ?2, ?3, ?4)",
@@ -95,6 +106,7 @@ constexpr std::array<const char*, kNumStatements> kSql = {
     "INSERT INTO agents VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
     "INSERT INTO replans VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
     "INSERT INTO predictions VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+    "INSERT INTO scene_info VALUES (?1, ?2, ?3, ?4, ?5)",
 };
 
 }  // namespace
@@ -102,6 +114,7 @@ constexpr std::array<const char*, kNumStatements> kSql = {
 struct DeploymentStore::Impl {
   std::string path;
   bool read_only = false;
+  bool has_scene_info = false;  ///< false for a read-only store written before the table existed
   sqlite3* db = nullptr;
   std::array<sqlite3_stmt*, kNumStatements> statements{};
 
@@ -240,6 +253,17 @@ struct DeploymentStore::Impl {
   };
 
   void CheckIsStore() const;
+  bool HasTable(const char* name) const {
+    sqlite3_stmt* s = nullptr;
+    int rc = sqlite3_prepare_v2(
+        db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1", -1, &s, nullptr);
+    if (rc != SQLITE_OK) Fail(rc, "reading the schema");
+    sqlite3_bind_text(s, 1, name, -1, SQLITE_STATIC);
+    rc = sqlite3_step(s);
+    sqlite3_finalize(s);
+    if (rc != SQLITE_ROW && rc != SQLITE_DONE) Fail(rc, "reading the schema");
+    return rc == SQLITE_ROW;
+  }
   std::optional<std::int64_t> FindScene(const std::string& id, Deployment* header) const;
   Deployment ReadScene(const std::string& id) const;
   void WriteScene(const Deployment& d, std::int64_t scene) const;
@@ -375,12 +399,42 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
       q.Array(5, std::int64_t{p.num_modes} * p.horizon, &p.modes, what + " modes");
     }
   }
+  if (has_scene_info) {
+    Use q(*this, kSelectInfo);
+    q.Bind(1, *scene);
+    while (q.Step()) {
+      std::string name = q.Text(0, what + " scene_info");
+      if (!q.IsNull(1))
+        d.closed_loop.emplace_back(std::move(name), q.Real(1));
+      else
+        d.provenance.emplace_back(std::move(name), q.Text(2, what + " scene_info"));
+    }
+  }
   read.Commit();
   ValidateDeployment(d, path);
   return d;
 }
 
 void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) const {
+  std::int64_t info = 0;
+  for (const auto& [name, value] : d.closed_loop) {
+    Use q(*this, kInsertInfo);
+    q.Bind(1, scene);
+    q.Bind(2, info++);
+    q.Bind(3, name);
+    q.Bind(4, value);
+    q.BindNull(5);
+    q.Run();
+  }
+  for (const auto& [key, value] : d.provenance) {
+    Use q(*this, kInsertInfo);
+    q.Bind(1, scene);
+    q.Bind(2, info++);
+    q.Bind(3, key);
+    q.BindNull(4);
+    q.Bind(5, value);
+    q.Run();
+  }
   for (std::size_t i = 0; i < d.reward.params.size(); ++i) {
     Use q(*this, kInsertParam);
     q.Bind(1, scene);
@@ -496,7 +550,11 @@ DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mo
     }
   }
   impl->CheckIsStore();
-  if (!impl->read_only) impl->Exec("PRAGMA synchronous = NORMAL", "opening");
+  if (!impl->read_only) {
+    impl->Exec("PRAGMA synchronous = NORMAL", "opening");
+    impl->Exec(kSceneInfoTable, "opening");
+  }
+  impl->has_scene_info = impl->HasTable("scene_info");
   return DeploymentStore(std::move(impl));
 }
 

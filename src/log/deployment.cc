@@ -71,6 +71,7 @@ class Checker {
     CheckMap();
     CheckAgents();
     CheckReward();
+    CheckExtras();
     for (std::size_t r = 0; r < d_.replans.size(); ++r) CheckReplan(r);
   }
 
@@ -137,6 +138,22 @@ class Checker {
       if (!names.insert(name).second)
         Fail("reward.params." + name, fmt::format("{}", value), "duplicate parameter");
       Finite("reward.params." + name, value);
+    }
+  }
+
+  void CheckExtras() const {
+    std::unordered_set<std::string> names;
+    for (const auto& [name, value] : d_.closed_loop) {
+      if (name.empty()) Fail("closed_loop", "\"\"", "measure names must be non-empty");
+      if (!names.insert(name).second)
+        Fail("closed_loop." + name, fmt::format("{}", value), "duplicate measure");
+      Finite("closed_loop." + name, value);
+    }
+    names.clear();
+    for (const auto& [key, value] : d_.provenance) {
+      if (key.empty()) Fail("provenance", "\"\"", "keys must be non-empty");
+      if (!names.insert(key).second)
+        Fail("provenance." + key, fmt::format("\"{}\"", value), "duplicate key");
     }
   }
 

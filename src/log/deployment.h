@@ -123,6 +123,15 @@ struct Deployment {
   std::vector<Agent> agents;
   RewardSpec reward;
   std::vector<Replan> replans;
+  /// Optional (JSON "closed_loop", absent when empty): measures of the
+  /// closed-loop run that produced the log, name -> value in file order, e.g.
+  /// frames_in_collision, total_collision_cost (docs/format.md lists the
+  /// simulator's). Never used by scoring.
+  std::vector<std::pair<std::string, double>> closed_loop;
+  /// Optional (JSON "provenance", absent when empty): where the log came
+  /// from, key -> text in file order (simulator, suite, template, behavior,
+  /// predictor, planner settings). Never used by scoring.
+  std::vector<std::pair<std::string, std::string>> provenance;
 
   /// Index of the agent with `is_ego` (the first one; Validate ensures one).
   int ego_index() const;
@@ -146,8 +155,9 @@ struct Deployment {
 /// probability >= 0 per mode, finite predicted_rewards.
 /// Valid (not errors): empty lanes, agents never observed (or with no rows),
 /// replans without predictions or predicted_rewards, horizons past the end of
-/// the log, unobserved rows of non-ego agents. Whether `reward.name` is a
-/// registered reward is checked by the reward module, not here.
+/// the log, unobserved rows of non-ego agents. Optional closed_loop names are
+/// unique and non-empty with finite values; provenance keys unique, non-empty. Whether
+/// `reward.name` is a registered reward is checked by the reward module, not here.
 void ValidateDeployment(const Deployment& d, const std::string& source);
 
 /// Formats a field error in the house style (used by the parsers too):

@@ -12,11 +12,13 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/test/error_of.h"
 #include "log/test/small_deployment.h"
 
 namespace hindsight {
 namespace {
 
+using testing::ErrorOf;
 using ::testing::HasSubstr;
 using testing::SmallDeployment;
 using Json = nlohmann::ordered_json;
@@ -44,6 +46,33 @@ TEST(DeploymentJsonTest, RoundTripIsByteIdentical) {
   const Deployment back = ParseDeploymentJson(text, "mem");
   EXPECT_EQ(back, d);
   EXPECT_EQ(WriteDeploymentJson(back), text);
+}
+
+TEST(DeploymentJsonTest, OptionalClosedLoopAndProvenanceRoundTrip) {
+  Deployment d = SmallDeployment();
+  const std::string plain = WriteDeploymentJson(d);
+  EXPECT_EQ(plain.find("closed_loop"), std::string::npos);  // absent when empty
+  EXPECT_EQ(plain.find("provenance"), std::string::npos);
+  d.closed_loop = {{"frames_in_collision", 0}, {"progress_m", 101.25}};
+  d.provenance = {{"template", "merge"}};
+  const std::string text = WriteDeploymentJson(d);
+  EXPECT_THAT(text, HasSubstr(R"("closed_loop":{"frames_in_collision":0.0,"progress_m":101.25})"));
+  EXPECT_THAT(text, HasSubstr(R"("provenance":{"template":"merge"})"));
+  EXPECT_EQ(ParseDeploymentJson(text, "t.json"), d);
+  EXPECT_EQ(WriteDeploymentJson(ParseDeploymentJson(text, "t.json")), text);
+}
+
+TEST(DeploymentJsonTest, RejectsBadClosedLoopAndProvenance) {
+  Deployment d = SmallDeployment();
+  const std::string text = WriteDeploymentJson(d);
+  const std::string head = text.substr(0, text.size() - 1);
+  EXPECT_THAT(
+      ErrorOf([&] { ParseDeploymentJson(head + R"(,"closed_loop":{"x":"a"}})", "t.json"); }),
+      HasSubstr("closed_loop.x"));
+  EXPECT_THAT(ErrorOf([&] { ParseDeploymentJson(head + R"(,"provenance":{"k":1}})", "t.json"); }),
+              HasSubstr("provenance.k"));
+  d.closed_loop = {{"a", 1.0}, {"a", 2.0}};
+  EXPECT_THAT(ErrorOf([&] { ValidateDeployment(d, "mem"); }), HasSubstr("duplicate measure"));
 }
 
 TEST(DeploymentJsonTest, WritesKeysInDesignOrder) {

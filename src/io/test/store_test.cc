@@ -53,6 +53,38 @@ TEST_F(StoreTest, PutThenGetReturnsAnEqualScene) {
   EXPECT_THROW(store.GetScene("nope"), InvalidInput);
 }
 
+TEST_F(StoreTest, KeepsClosedLoopMeasuresAndProvenanceInOrder) {
+  Deployment d = SmallDeployment();
+  d.closed_loop = {{"frames_in_collision", 3}, {"total_collision_cost", 2.25}, {"a", -1.5}};
+  d.provenance = {{"simulator", "test"}, {"behavior", "deployment"}};
+  {
+    auto store = DeploymentStore::Open(path_, Mode::kCreate);
+    store.PutScene(d);
+  }
+  const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
+  EXPECT_EQ(store.GetScene(d.scene), d);
+  EXPECT_EQ(WriteDeploymentJson(store.GetScene(d.scene)), WriteDeploymentJson(d));
+}
+
+TEST_F(StoreTest, ReadsAStoreWrittenBeforeSceneInfoExisted) {
+  const Deployment d = SmallDeployment();
+  {
+    auto store = DeploymentStore::Open(path_, Mode::kCreate);
+    store.PutScene(d);
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "DROP TABLE scene_info", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_EQ(DeploymentStore::Open(path_, Mode::kReadOnly).GetScene(d.scene), d);
+  // A writable open adds the table, and the scene can then carry measures.
+  auto store = DeploymentStore::Open(path_, Mode::kReadWrite);
+  Deployment with = d;
+  with.closed_loop = {{"progress_m", 12.5}};
+  store.PutScene(with, /*replace=*/true);
+  EXPECT_EQ(store.GetScene(d.scene), with);
+}
+
 TEST_F(StoreTest, JsonToStoreToJsonIsByteIdentical) {
   const std::string text = WriteDeploymentJson(SmallDeployment());
   auto store = DeploymentStore::Open(path_, Mode::kCreate);
