@@ -1,4 +1,5 @@
-# Module dynamics: being built (see its headers).
-add_library(hindsight_dynamics INTERFACE)
-add_library(hindsight::dynamics ALIAS hindsight_dynamics)
-target_include_directories(hindsight_dynamics INTERFACE ${PROJECT_SOURCE_DIR}/src)
+# Dynamics (DESIGN §2): unicycle and kinematic bicycle steps, feasibility limits.
+hindsight_module(NAME dynamics
+  SOURCES dynamics.cc
+  DEPS hindsight::core
+  TESTS test/dynamics_test.cc)
