@@ -1,4 +1,7 @@
-# Module planning: being built (see its headers).
-add_library(hindsight_planning INTERFACE)
-add_library(hindsight::planning ALIAS hindsight_planning)
-target_include_directories(hindsight_planning INTERFACE ${PROJECT_SOURCE_DIR}/src)
+# Planning (DESIGN §2): the two-stage sampling tree planner over cubic
+# Hermite stage trajectories, with ego-conditioned batched predictions and the
+# `tpp` cost, L = −R.
+hindsight_module(NAME planning
+  SOURCES spline.cc tree_planner.cc
+  DEPS hindsight::core hindsight::map hindsight::dynamics hindsight::prediction hindsight::reward
+  TESTS test/spline_test.cc test/tree_planner_test.cc)
