@@ -33,23 +33,40 @@ struct ArcIntegrals {
   double c0, s0, c1, s1;
 };
 
+// Taylor coefficients in θ² of the four integrals (θ^{2k} terms; s0 and s1
+// carry one more factor θ):
+//   c0: (-1)^k / (2k+1)!           s0: (-1)^k / ((2k+1)! (2k+2))
+//   c1: (-1)^k / ((2k)! (2k+2))    s1: (-1)^k / ((2k+1)! (2k+3))
+constexpr int kSeriesTerms = 10;  // for |θ| < 0.5 the first omitted term is < 1e-23
+struct SeriesCoefficients {
+  double c0[kSeriesTerms], s0[kSeriesTerms], c1[kSeriesTerms], s1[kSeriesTerms];
+};
+constexpr SeriesCoefficients MakeSeriesCoefficients() {
+  SeriesCoefficients t{};
+  double even = 1.0;  // (-1)^k / (2k)!
+  for (int k = 0; k < kSeriesTerms; ++k) {
+    const double odd = even / (2 * k + 1);  // (-1)^k / (2k+1)!
+    t.c0[k] = odd;
+    t.c1[k] = even / (2 * k + 2);
+    t.s0[k] = odd / (2 * k + 2);
+    t.s1[k] = odd / (2 * k + 3);
+    even = -even / ((2 * k + 1) * (2 * k + 2));
+  }
+  return t;
+}
+constexpr SeriesCoefficients kSeries = MakeSeriesCoefficients();
+
+double Horner(const double (&coefficients)[kSeriesTerms], double x) {
+  double r = coefficients[kSeriesTerms - 1];
+  for (int k = kSeriesTerms - 2; k >= 0; --k) r = r * x + coefficients[k];
+  return r;
+}
+
 ArcIntegrals ComputeArcIntegrals(double theta) {
   if (std::abs(theta) < 0.5) {
-    // c0 = Σ (-1)^k θ^{2k} / (2k+1)!,     s0 = Σ (-1)^k θ^{2k+1} / ((2k+1)! (2k+2)),
-    // c1 = Σ (-1)^k θ^{2k} / ((2k)! (2k+2)), s1 = Σ (-1)^k θ^{2k+1} / ((2k+1)! (2k+3)).
-    // With |θ| < 0.5 the 12 terms leave a remainder below 1e-30.
     const double t2 = theta * theta;
-    double even = 1.0;  // (-1)^k θ^{2k} / (2k)!
-    ArcIntegrals r{0, 0, 0, 0};
-    for (int k = 0; k < 12; ++k) {
-      const double odd = even * theta / (2 * k + 1);  // (-1)^k θ^{2k+1} / (2k+1)!
-      r.c0 += even / (2 * k + 1);
-      r.c1 += even / (2 * k + 2);
-      r.s0 += odd / (2 * k + 2);
-      r.s1 += odd / (2 * k + 3);
-      even *= -t2 / ((2 * k + 1) * (2 * k + 2));
-    }
-    return r;
+    return {Horner(kSeries.c0, t2), theta * Horner(kSeries.s0, t2), Horner(kSeries.c1, t2),
+            theta * Horner(kSeries.s1, t2)};
   }
   const double s = std::sin(theta), c = std::cos(theta);
   const double half = std::sin(0.5 * theta);
