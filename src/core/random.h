@@ -54,7 +54,8 @@ class Rng {
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
   /// Uniform integer in [0, n), n >= 1 (Lemire's multiply; bias < n / 2^64).
   std::uint64_t Below(std::uint64_t n) {
-    return static_cast<std::uint64_t>((static_cast<unsigned __int128>(Next()) * n) >> 64);
+    __extension__ using U128 = unsigned __int128;
+    return static_cast<std::uint64_t>((static_cast<U128>(Next()) * n) >> 64);
   }
   /// True with probability p.
   bool Bernoulli(double p) { return Uniform() < p; }
