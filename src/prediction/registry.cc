@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "prediction/constant_velocity.h"
+#include "prediction/idm_rollout.h"
 
 namespace hindsight {
 namespace {
@@ -23,7 +24,11 @@ PredictorFactory MakeCv() {
   return [] { return std::make_unique<ConstantVelocityPredictor>(); };
 }
 
-constexpr Builtin kBuiltins[] = {{"cv", &MakeCv}};
+PredictorFactory MakeIdm() {
+  return [] { return std::make_unique<IdmRolloutPredictor>(); };
+}
+
+constexpr Builtin kBuiltins[] = {{"cv", &MakeCv}, {"idm", &MakeIdm}};
 
 // The registered prefixes, behind one mutex (registration may race with
 // lookups from worker threads).

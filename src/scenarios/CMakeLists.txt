@@ -1,4 +1,6 @@
-# Module scenarios: being built (see its headers).
-add_library(hindsight_scenarios INTERFACE)
-add_library(hindsight::scenarios ALIAS hindsight_scenarios)
-target_include_directories(hindsight_scenarios INTERFACE ${PROJECT_SOURCE_DIR}/src)
+# Scenarios: the seeded scene templates of the simulation study (map, ego,
+# human vehicles with drawn driver parameters).
+hindsight_module(NAME scenarios
+  SOURCES scenarios.cc
+  DEPS hindsight::traffic hindsight::map hindsight::geometry
+  TESTS test/scenarios_test.cc)

@@ -30,6 +30,7 @@ class NamedPredictor final : public Predictor {
 };
 
 TEST(PredictorRegistryTest, BuiltinsMakeTheirPredictors) {
+  EXPECT_EQ(MakePredictorFactory("idm")()->name(), "idm");
   const PredictorFactory cv = MakePredictorFactory("cv");
   ASSERT_TRUE(cv);
   const std::unique_ptr<Predictor> a = cv();
@@ -40,7 +41,7 @@ TEST(PredictorRegistryTest, BuiltinsMakeTheirPredictors) {
 
 TEST(PredictorRegistryTest, UnknownSpecListsTheKnownOnes) {
   const std::string why = ErrorOf([] { MakePredictorFactory("x"); });
-  EXPECT_THAT(why, HasSubstr("unknown predictor \"x\" (known: cv"));
+  EXPECT_THAT(why, HasSubstr("unknown predictor \"x\" (known: cv, idm"));
   EXPECT_THAT(ErrorOf([] { MakePredictorFactory("nope:file.pt"); }),
               HasSubstr("unknown predictor \"nope:file.pt\""));
   EXPECT_THAT(ErrorOf([] { MakePredictorFactory(""); }), HasSubstr("unknown predictor \"\""));
