@@ -65,4 +65,27 @@ std::vector<ReplanReplay> ReplayScene(const Deployment& d, const ReplayOptions& 
   return out;
 }
 
+std::vector<HumanReplanDisplacement> HumanDisplacements(const Deployment& d, const Replan& r,
+                                                        int k) {
+  if (k < 1) ThrowInvalid("HumanDisplacements: expected k >= 1, got k = {}", k);
+  std::vector<HumanReplanDisplacement> out;
+  std::vector<State> states;
+  std::vector<std::uint8_t> mask;
+  std::vector<Point2> observed(r.horizon);
+  for (const HumanPrediction& p : r.predictions) {
+    d.agents[p.agent].Window(r.step + 1, r.horizon, &states, &mask);
+    for (int h = 0; h < r.horizon; ++h) observed[h] = states[h].position();
+    if (const auto e = ComputeDisplacement(p.modes, p.probs, observed, mask, k))
+      out.push_back({p.agent, *e});
+  }
+  return out;
+}
+
+std::optional<DisplacementErrors> ReplanDisplacement(const Deployment& d, const Replan& r, int k) {
+  std::vector<DisplacementErrors> per_human;
+  for (const HumanReplanDisplacement& h : HumanDisplacements(d, r, k))
+    per_human.push_back(h.displacement.errors);
+  return MeanOverHumans(per_human);
+}
+
 }  // namespace hindsight

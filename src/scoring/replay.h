@@ -5,10 +5,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "log/deployment.h"
+#include "metrics/displacement.h"
 #include "metrics/regret.h"
 #include "reward/reward.h"
 
@@ -59,5 +61,24 @@ ReplanReplay ReplayReplan(const Deployment& d, const Replan& r, const Reward& re
 /// locator once). Throws InvalidInput as CreateSceneReward and ReplayReplan do.
 std::vector<ReplanReplay> ReplayScene(const Deployment& d, const ReplayOptions& options,
                                       const std::string& origin = "");
+
+/// The displacement errors of one human's predicted modes at one replan.
+struct HumanReplanDisplacement {
+  int agent = -1;  ///< index into Deployment::agents
+  HumanDisplacement displacement;
+};
+
+/// ADE / FDE (DESIGN §4.3) of every human of replan `r` that has predictions
+/// and at least one observed row in the horizon, in r.predictions order: the
+/// predicted modes against the agent's observed rows at r.step + 1 .. r.step
+/// + H; minADE_k / minFDE_k over the `k` most probable modes (k >= 1).
+/// Preconditions: `d` is valid and `r` one of its replans. Throws InvalidInput
+/// when k < 1.
+std::vector<HumanReplanDisplacement> HumanDisplacements(const Deployment& d, const Replan& r,
+                                                        int k);
+
+/// The per-replan ADE / FDE: the mean of HumanDisplacements over the humans
+/// (MeanOverHumans); nullopt when no human has a value.
+std::optional<DisplacementErrors> ReplanDisplacement(const Deployment& d, const Replan& r, int k);
 
 }  // namespace hindsight

@@ -30,22 +30,6 @@ struct StepValues {
   double trfd_q = kNaN, trfd_flag = kNaN;
 };
 
-// Mean displacement errors over the humans with predictions and an observed
-// row in the horizon (DESIGN §4.3); nullopt when none has.
-std::optional<DisplacementErrors> ReplanDisplacement(const Deployment& d, const Replan& r, int k) {
-  std::vector<DisplacementErrors> per_human;
-  std::vector<State> states;
-  std::vector<std::uint8_t> mask;
-  std::vector<Point2> observed(r.horizon);
-  for (const HumanPrediction& p : r.predictions) {
-    d.agents[p.agent].Window(r.step + 1, r.horizon, &states, &mask);
-    for (int h = 0; h < r.horizon; ++h) observed[h] = states[h].position();
-    const auto errors = ComputeDisplacement(p.modes, p.probs, observed, mask, k);
-    if (errors) per_human.push_back(errors->errors);
-  }
-  return MeanOverHumans(per_human);
-}
-
 }  // namespace
 
 MetricSet MetricSet::Parse(const std::string& list) {

@@ -173,5 +173,44 @@ TEST(ReplayTest, UnregisteredRewardNamesTheOriginAndScene) {
   }
 }
 
+// Two humans with predictions: h1 observed over the whole horizon, its most
+// likely mode 1 m off at every row (ADE 1, FDE 1), the other mode exact; h2
+// observed in no row of the horizon (skipped). A third human has no
+// prediction at all.
+TEST(DisplacementTest, PerHumanAndMeanOverHumans) {
+  Deployment d = GoOrStay();
+  Agent h1{"h1", "vehicle", {4, 2}, false, {}, {}};
+  Agent h2{"h2", "vehicle", {4, 2}, false, {}, {}};
+  Agent h3{"h3", "vehicle", {4, 2}, false, {}, {}};
+  for (int s = 0; s < 20; ++s) {
+    h1.rows.push_back({20.0 + s, 3.5, 0, 10}), h1.observed.push_back(1);
+    h3.rows.push_back({-20.0, 0, 0, 0}), h3.observed.push_back(1);
+  }
+  h2.rows.push_back({0, 30, 0, 0}), h2.observed.push_back(1);  // row 0 only: before the horizon
+  d.agents = {d.agents[0], h1, h2, h3};
+  Replan& r = d.replans[0];
+  HumanPrediction p1{1, 2, 10, {0.8, 0.2}, {}};
+  for (int h = 1; h <= 10; ++h) p1.modes.push_back({20.0 + h, 4.5});
+  for (int h = 1; h <= 10; ++h) p1.modes.push_back({20.0 + h, 3.5});
+  HumanPrediction p2{2, 1, 10, {1.0}, std::vector<Point2>(10, Point2{0, 30})};
+  r.predictions = {p1, p2};
+  const auto per_human = HumanDisplacements(d, r, 5);
+  ASSERT_EQ(per_human.size(), 1u);
+  EXPECT_EQ(per_human[0].agent, 1);
+  EXPECT_EQ(per_human[0].displacement.most_likely_mode, 0);
+  EXPECT_NEAR(per_human[0].displacement.errors.ade_m, 1.0, 1e-12);
+  EXPECT_NEAR(per_human[0].displacement.errors.min_ade_m, 0.0, 1e-12);
+  const auto mean = ReplanDisplacement(d, r, 5);
+  ASSERT_TRUE(mean.has_value());
+  EXPECT_NEAR(mean->fde_m, 1.0, 1e-12);
+  // The scorer's ADE is this one.
+  ScoreOptions so;
+  so.metrics = MetricSet::Parse("ade");
+  EXPECT_EQ(ScoreDeployment(d, so).values[1], mean->ade_m);
+  EXPECT_THROW(HumanDisplacements(d, r, 0), InvalidInput);
+  r.predictions = {p2};
+  EXPECT_FALSE(ReplanDisplacement(d, r, 5).has_value());
+}
+
 }  // namespace
 }  // namespace hindsight
