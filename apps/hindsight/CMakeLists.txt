@@ -15,3 +15,16 @@ if(HINDSIGHT_BUILD_TESTS)
   add_dependencies(hindsight_cli_test hindsight)
   gtest_discover_tests(hindsight_cli_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "cli")
 endif()
+
+if(HINDSIGHT_BUILD_TESTS)
+  # End-to-end tests of `hindsight render` (same harness as hindsight_cli_test).
+  add_executable(hindsight_render_cli_test test/render_cli_test.cc)
+  target_include_directories(hindsight_render_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(hindsight_render_cli_test PRIVATE GTest::gtest GTest::gmock
+                                                          GTest::gtest_main)
+  target_compile_definitions(hindsight_render_cli_test
+                             PRIVATE HINDSIGHT_CLI="$<TARGET_FILE:hindsight>"
+                                     HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(hindsight_render_cli_test hindsight)
+  gtest_discover_tests(hindsight_render_cli_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "cli")
+endif()

@@ -1,4 +1,5 @@
-# Module report: being built (see its headers).
-add_library(hindsight_report INTERFACE)
-add_library(hindsight::report ALIAS hindsight_report)
-target_include_directories(hindsight_report INTERFACE ${PROJECT_SOURCE_DIR}/src)
+hindsight_module(NAME report
+  SOURCES svg.cc render.cc
+  DEPS hindsight::scoring hindsight::log hindsight::geometry hindsight::metrics
+  TESTS test/svg_test.cc test/render_test.cc
+  TEST_DEPS hindsight::experiments)
