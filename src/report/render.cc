@@ -427,8 +427,8 @@ class FrameWriter {
                       fill.empty() ? "#111111" : fill, SvgPathData(std::vector<Point2>{end, p}));
     }
     out_ += fmt::format("<text class=\"lb\"{} x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
-                        fill.empty() ? "" : fmt::format(" style=\"fill:{}\"", fill), SvgNumber(p.x_m),
-                        SvgNumber(p.y_m + dy), EscapeXml(text));
+                        fill.empty() ? "" : fmt::format(" style=\"fill:{}\"", fill),
+                        SvgNumber(p.x_m), SvgNumber(p.y_m + dy), EscapeXml(text));
   }
 
   // A label above a box, or below it, or further away, wherever it is free.
