@@ -3,3 +3,7 @@ add_executable(hindsight_score_bench score_bench.cc)
 target_link_libraries(hindsight_score_bench PRIVATE hindsight::io hindsight::scoring
                       hindsight::experiments benchmark::benchmark)
 set_target_properties(hindsight_score_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(hindsight_sim_bench sim_bench.cc)
+target_link_libraries(hindsight_sim_bench PRIVATE hindsight::sim benchmark::benchmark)
+set_target_properties(hindsight_sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -2,7 +2,8 @@ add_executable(hindsight main.cc cli.cc commands_data.cc commands_score.cc comma
                          commands_render.cc)
 target_include_directories(hindsight PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hindsight PRIVATE hindsight::io hindsight::scoring hindsight::experiments
-                                        hindsight::sim hindsight::report CLI11::CLI11)
+                                        hindsight::sim hindsight::report hindsight::prediction
+                                        CLI11::CLI11)
 set_target_properties(hindsight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 if(HINDSIGHT_BUILD_TESTS)

@@ -1,8 +1,136 @@
-// `hindsight sim` (being built).
+// `hindsight simulate`: the driving world in closed loop, written to a store.
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <map>
+#include <memory>
+
 #include "apps/hindsight/cli.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "io/store.h"
+#include "prediction/registry.h"
+#include "scenarios/scenarios.h"
+#include "sim/suite_runner.h"
 
 namespace hindsight::cli {
+namespace {
 
-void AddSimulateCommand(CLI::App& app) { (void)app; }
+// The provenance value of `key` in `d`, or "".
+std::string ProvenanceOf(const Deployment& d, const std::string& key) {
+  for (const auto& [k, v] : d.provenance)
+    if (k == key) return v;
+  return "";
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app) {
+  struct Args {
+    SuiteOptions suite;
+    SimulationOptions sim;
+    std::string predictor = "idm";
+    std::string out;
+    int threads = 0;
+    bool replace = false;
+    bool quiet = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "simulate",
+      "Drive the robot through a scenario suite in closed loop: the tree planner (DESIGN §2)\n"
+      "with an ego-conditioned predictor against reactive traffic (IDM, MOBIL, gap acceptance)\n"
+      "whose drivers come from a behaviour distribution. Every scene is stored with its replans\n"
+      "(candidates, executed leaf, predictions, predicted rewards) and closed-loop measures.\n"
+      "Resumable: scenes already in the store are skipped (--replace re-simulates them).");
+  cmd->add_option("--suite", args->suite.suite,
+                  "Scenario suite: default (every template in turn) or one template")
+      ->capture_default_str();
+  cmd->add_option("--scenes", args->suite.scenes, "Number of scenes")->capture_default_str();
+  cmd->add_option("--seed", args->suite.seed, "Suite seed (scene i uses a seed derived from it)")
+      ->capture_default_str();
+  cmd->add_option("--behavior", args->suite.behavior,
+                  "Driver behaviour distribution: deployment (shifted) or source")
+      ->capture_default_str();
+  cmd->add_option("--duration", args->suite.duration_s, "Scene length (s)")->capture_default_str();
+  cmd->add_option("--dt", args->suite.dt_s, "Simulation step (s)")->capture_default_str();
+  cmd->add_option("--replan-period", args->sim.replan_period_s,
+                  "Time between replans (s), a multiple of --dt")
+      ->capture_default_str();
+  cmd->add_option("--predictor", args->predictor, "Predictor: cv, idm (or a registered prefix:arg)")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "Deployment store to write (.db)")->required();
+  cmd->add_flag("--replace", args->replace, "Re-simulate scenes already in the store");
+  cmd->add_flag("--quiet", args->quiet, "Do not print the per-template summary");
+  cmd->callback([args] {
+    if (const auto why = args->suite.Validate(); !why.empty()) throw UsageError("simulate: " + why);
+    if (const auto why = args->sim.ValidateFor(args->suite.dt_s); !why.empty())
+      throw UsageError("simulate: " + why);
+    if (args->threads < 0)
+      throw UsageError(fmt::format("simulate: --threads {}: must be >= 0", args->threads));
+    CheckOutputExtension("--out", args->out, {".db"});
+    const PredictorFactory factory =
+        ParseOption([&] { return MakePredictorFactory(args->predictor); });
+    const std::string predictor_name = factory()->name();
+    // Catch an unknown suite or behaviour before any work.
+    ParseOption([&] { return MakeScenario(args->suite, 0); });
+
+    auto store = DeploymentStore::Open(args->out, DeploymentStore::Mode::kCreate);
+    // A resumed run must continue the same experiment: the scenes already there
+    // must have been simulated with this predictor and behaviour.
+    std::map<std::string, bool> have;
+    for (const std::string& id : store.SceneIds()) have[id] = true;
+    if (!args->replace) {
+      for (int i = 0; i < args->suite.scenes; ++i) {
+        const Scenario s = MakeScenario(args->suite, i);
+        if (!have.count(s.id)) continue;
+        const Deployment d = store.GetScene(s.id);
+        const std::string p = ProvenanceOf(d, "predictor"), b = ProvenanceOf(d, "behavior");
+        if (p != predictor_name || b != args->suite.behavior)
+          throw InvalidInput(fmt::format(
+              "{}: scene \"{}\" was simulated with predictor \"{}\" and behavior \"{}\", not "
+              "\"{}\" and \"{}\": write to another --out, or pass --replace",
+              args->out, s.id, p, b, predictor_name, args->suite.behavior));
+        break;  // one check is enough: a store is written by one configuration
+      }
+    }
+    std::map<std::string, std::vector<double>> by_template;  // collisions, cost, progress
+    Progress progress("simulate", static_cast<std::size_t>(args->suite.scenes), "scenes");
+    const SuiteSummary s = SimulateSuite(
+        args->suite, args->sim, factory, args->threads,
+        [&](const std::string& id) { return !args->replace && have.count(id) > 0; },
+        [&](SimulationResult&& r) {
+          store.PutScene(r.log, /*replace=*/have.count(r.log.scene) > 0);
+          auto& t = by_template[ProvenanceOf(r.log, "template")];
+          t.resize(5, 0.0);
+          t[0] += 1;
+          t[1] += r.measures.frames_in_collision() > 0 ? 1 : 0;
+          t[2] += r.measures.total_collision_cost();
+          t[3] += r.measures.off_road_frames();
+          t[4] += r.measures.progress_m();
+        },
+        &progress);
+    progress.Finish();
+    if (!args->quiet && !by_template.empty()) {
+      std::vector<std::vector<std::string>> rows;
+      for (const auto& [name, t] : by_template)
+        rows.push_back({name, Cell(t[0], 0), Cell(t[1], 0), Cell(t[2], 2), Cell(t[3], 0),
+                        Cell(t[4] / t[0], 1)});
+      PrintTable({"template", "scenes", "with_collision", "collision_cost", "off_road_frames",
+                  "mean_progress_m"},
+                 rows);
+    }
+    const double rate = s.seconds > 0 ? s.simulated_seconds / s.seconds : 0.0;
+    std::fprintf(stderr,
+                 "simulate: %d scenes (%d simulated, %d already in the store) with predictor %s "
+                 "in %.1f s on %d threads: %.1f scene-s per wall-s; planner %.1f%% of the time; "
+                 "store %s\n",
+                 s.scenes, s.simulated, s.skipped, predictor_name.c_str(), s.seconds, s.threads,
+                 rate, s.seconds > 0 ? 100.0 * s.planner_seconds / (s.seconds * s.threads) : 0.0,
+                 args->out.c_str());
+  });
+}
 
 }  // namespace hindsight::cli

@@ -1,4 +1,6 @@
-# Module sim: being built (see its headers).
-add_library(hindsight_sim INTERFACE)
-add_library(hindsight::sim ALIAS hindsight_sim)
-target_include_directories(hindsight_sim INTERFACE ${PROJECT_SOURCE_DIR}/src)
+hindsight_module(NAME sim
+  SOURCES closed_loop.cc suite_runner.cc
+  DEPS hindsight::scenarios hindsight::planning hindsight::prediction hindsight::traffic
+       hindsight::metrics hindsight::log
+  TESTS test/closed_loop_test.cc
+  TEST_DEPS hindsight::scoring)

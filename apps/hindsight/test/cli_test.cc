@@ -715,5 +715,59 @@ TEST_F(CliTest, ScoresDoNotDependOnTheThreadCount) {
   EXPECT_EQ(steps.rows.size(), 6u * 21u);
 }
 
+TEST_F(CliTest, SimulateScoreMineOnASmallSuiteAndResume) {
+  const std::vector<std::string> sim = {"simulate", "--scenes",    "3",  "--duration",
+                                        "2",        "--predictor", "cv", "--out",
+                                        "d.db",     "--threads",   "2"};
+  const RunResult first = RunOk(sim);
+  EXPECT_THAT(first.err, HasSubstr("3 simulated, 0 already in the store"));
+  EXPECT_THAT(first.out, HasSubstr("with_collision"));  // the per-template summary
+  const auto ids = StoreSceneIds("d.db");
+  ASSERT_EQ(ids.size(), 3u);
+  // Resumable: a rerun skips what is there, and keeps the store as it was.
+  const std::string before = ReadFile(Path("d.db"));
+  const RunResult again = RunOk(sim);
+  EXPECT_THAT(again.err, HasSubstr("0 simulated, 3 already in the store"));
+  EXPECT_EQ(ReadFile(Path("d.db")), before);
+  // A longer suite adds only the new scenes, after the old ones.
+  std::vector<std::string> more = sim;
+  more[2] = "5";
+  EXPECT_THAT(RunOk(more).err, HasSubstr("2 simulated, 3 already in the store"));
+  const auto ids5 = StoreSceneIds("d.db");
+  ASSERT_EQ(ids5.size(), 5u);
+  EXPECT_TRUE(std::equal(ids.begin(), ids.end(), ids5.begin()));
+  // The log carries its closed-loop measures and provenance.
+  const json scene = json::parse(Lines(RunOk({"export", "d.db"}).out).at(0));
+  EXPECT_TRUE(scene.contains("closed_loop"));
+  EXPECT_EQ(scene.at("provenance").at("predictor"), "cv");
+  RunOk({"score", "d.db", "--out", "s.csv", "--quiet"});
+  const RunResult mined = RunOk({"mine", "s.csv", "--metric", "grm", "--top", "2"});
+  EXPECT_EQ(Lines(mined.out).size(), 2u);
+}
+
+TEST_F(CliTest, SimulateRefusesToMixPredictorsInOneStore) {
+  RunOk({"simulate", "--scenes", "1", "--duration", "1", "--predictor", "cv", "--out", "d.db"});
+  const RunResult r =
+      Run({"simulate", "--scenes", "1", "--duration", "1", "--predictor", "idm", "--out", "d.db"});
+  ExpectOneLineError(r, kInvalidInput, {"was simulated with predictor \"cv\""});
+  RunOk({"simulate", "--scenes", "1", "--duration", "1", "--predictor", "idm", "--out", "d.db",
+         "--replace"});
+  const json scene = json::parse(Lines(RunOk({"export", "d.db"}).out).at(0));
+  EXPECT_EQ(scene.at("provenance").at("predictor"), "idm");
+}
+
+TEST_F(CliTest, SimulateRejectsBadOptionsBeforeAnyWork) {
+  ExpectOneLineError(Run({"simulate", "--predictor", "oracle", "--out", "d.db"}), kUsageError,
+                     {"unknown predictor \"oracle\""});
+  ExpectOneLineError(Run({"simulate", "--suite", "moon", "--out", "d.db"}), kUsageError, {"moon"});
+  ExpectOneLineError(Run({"simulate", "--behavior", "polite", "--out", "d.db"}), kUsageError,
+                     {"polite"});
+  ExpectOneLineError(Run({"simulate", "--scenes", "0", "--out", "d.db"}), kUsageError, {"scenes"});
+  ExpectOneLineError(Run({"simulate", "--replan-period", "0.25", "--out", "d.db"}), kUsageError,
+                     {"replan"});
+  ExpectOneLineError(Run({"simulate", "--out", "d.json"}), kUsageError, {"--out"});
+  EXPECT_FALSE(fs::exists(Path("d.db")));
+}
+
 }  // namespace
 }  // namespace hindsight

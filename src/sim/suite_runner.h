@@ -1,0 +1,41 @@
+// Runs a scenario suite in closed loop on several workers (scene-level
+// parallelism), handing finished scenes to a sink in scene order.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+
+#include "core/progress.h"
+#include "prediction/predictor.h"
+#include "scenarios/scenarios.h"
+#include "sim/closed_loop.h"
+
+namespace hindsight {
+
+/// What SimulateSuite did.
+struct SuiteSummary {
+  int scenes = 0;                  ///< scenes in the suite
+  int simulated = 0;               ///< scenes run now
+  int skipped = 0;                 ///< scenes the caller already had
+  double seconds = 0.0;            ///< wall time
+  double simulated_seconds = 0.0;  ///< scene time simulated (s)
+  double planner_seconds = 0.0;    ///< summed over workers
+  int threads = 1;
+};
+
+/// Simulates scenes 0..suite.scenes-1 of `suite`, skipping those for which
+/// `skip(id)` is true, with one predictor per worker from `factory`.
+/// `sink(result)` receives each finished scene on the calling thread's
+/// behalf, serialised and in increasing scene index (a scene waits for the
+/// earlier ones in flight), so a store written by the sink has the same order
+/// whatever the thread count; a killed run loses only scenes in flight or
+/// waiting for them. Exceptions from a scene or the sink stop the run and are
+/// rethrown (the lowest scene index's). `progress` may be null.
+SuiteSummary SimulateSuite(const SuiteOptions& suite, const SimulationOptions& options,
+                           const PredictorFactory& factory, int threads,
+                           const std::function<bool(const std::string& id)>& skip,
+                           const std::function<void(SimulationResult&& result)>& sink,
+                           Progress* progress);
+
+}  // namespace hindsight
