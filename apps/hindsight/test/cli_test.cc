@@ -741,8 +741,8 @@ TEST_F(CliTest, SimulateScoreMineOnASmallSuiteAndResume) {
   EXPECT_TRUE(scene.contains("closed_loop"));
   EXPECT_EQ(scene.at("provenance").at("predictor"), "cv");
   RunOk({"score", "d.db", "--out", "s.csv", "--quiet"});
-  const RunResult mined = RunOk({"mine", "s.csv", "--metric", "grm", "--top", "2"});
-  EXPECT_EQ(Lines(mined.out).size(), 2u);
+  RunOk({"mine", "s.csv", "--metric", "grm", "--top", "2", "--out", "ids.txt"});
+  EXPECT_EQ(Lines(ReadFile(Path("ids.txt"))).size(), 2u);
 }
 
 TEST_F(CliTest, SimulateRefusesToMixPredictorsInOneStore) {
