@@ -316,7 +316,7 @@ class TrafficWorld {
   /// the start) of its lane while its route goes on (came from) there is
   /// moved onto the next (previous) lane of its route; stopped vehicles get
   /// speed 0. Precomputes the conflict points of the map (O(segment pairs of
-  /// lanes whose boxes overlap)); about 25 µs for a four-way intersection.
+  /// lanes whose boxes overlap)); 25-45 µs for a generated four-way intersection.
   TrafficWorld(const LaneNetwork* network, std::vector<Vehicle> vehicles,
                const TrafficOptions& options = {});
 

@@ -765,6 +765,35 @@ TEST(TrafficWorldTest, FromPosesPlacesVehiclesOnTheirLanes) {
             std::string::npos);
 }
 
+TEST(TrafficWorldTest, FromPosesReadsLaneChangesFromOffsetAndHeading) {
+  const LaneNetwork net(StraightRoad(2));
+  const std::vector<State> poses = {
+      {50.0, 1.0, 0.1, 10.0},  // 1 m left of l0's centre, heading left: changing into l1
+      {80.0, 1.0, 0.0, 10.0},  // 1 m left, heading straight: drifting back to l0's centre
+      {110.0, 1.2, 0.0, 0.0},  // standing 1.2 m off centre (parked): stays there
+  };
+  const TrafficWorld w = TrafficWorld::FromPoses(&net, poses, std::vector<BoxSize>(3, {4.5, 1.9}),
+                                                 std::vector<DriverParams>(3), nullptr);
+  ASSERT_EQ(w.vehicles().size(), 3u);
+  const Vehicle& a = w.vehicles()[0];
+  EXPECT_EQ(a.lane(), 1);
+  EXPECT_NEAR(a.lateral_m, 1.0 - 3.6, 1e-9);
+  EXPECT_GE(a.lane_change_elapsed_s, 0.0);
+  EXPECT_EQ(a.lane_change_from_m, a.lateral_m);
+  const Vehicle& b = w.vehicles()[1];
+  EXPECT_EQ(b.lane(), 0);
+  EXPECT_NEAR(b.lateral_m, 1.0, 1e-9);
+  EXPECT_GE(b.lane_change_elapsed_s, 0.0);
+  const Vehicle& c = w.vehicles()[2];
+  EXPECT_EQ(c.lane(), 0);
+  EXPECT_NEAR(c.lateral_m, 1.2, 1e-9);
+  EXPECT_LT(c.lane_change_elapsed_s, 0.0);
+  for (int i = 0; i < 3; ++i) {  // the poses are where they were observed
+    EXPECT_NEAR(w.Pose(i).x_m, poses[i].x_m, 1e-9);
+    EXPECT_NEAR(w.Pose(i).y_m, poses[i].y_m, 1e-9);
+  }
+}
+
 TEST(TrafficWorldTest, FromPosesReproducesAWorldsPoses) {
   const LaneNetwork net(StraightRoad(3));
   TrafficWorld w(&net, BusyRoad(net, 9));
