@@ -67,8 +67,8 @@ TEST(GeneratedMapsTest, FourWayConflictsAreTheConnectorsCrossingsAndMerges) {
     EXPECT_NEAR(c.s_m, 0.5 * net.curve(we).length_m() + 1.8, 1e-6);  // sn runs at x = +1.8
   }
   EXPECT_TRUE(crosses);
-  // Into n_out0 come the straight from s, the right turn from w... no: the
-  // right turn from e and the left turn from w: three merge partners.
+  // n_out0 receives the straight from s, the right turn from e and the left
+  // turn from w: sn merges with the two turns.
   int merges = 0;
   for (const ConflictPoint& c : w.conflicts(sn)) merges += c.merge;
   EXPECT_EQ(merges, 2);

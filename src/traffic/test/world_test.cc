@@ -662,7 +662,7 @@ TEST(TrafficWorldTest, BlockedMergerStopsBeforeTheLaneEnd) {
 
 // --- determinism and copies -----------------------------------------------------
 
-std::vector<Vehicle> BusyRoad(const LaneNetwork& net, std::uint64_t seed) {
+std::vector<Vehicle> BusyRoad(std::uint64_t seed) {
   const auto dist = BehaviorDistribution::Named("deployment");
   Rng rng(seed);
   std::vector<Vehicle> cars;
@@ -673,7 +673,6 @@ std::vector<Vehicle> BusyRoad(const LaneNetwork& net, std::uint64_t seed) {
     if (i == 7) v.params = Stopped();
     cars.push_back(v);
   }
-  (void)net;
   return cars;
 }
 
@@ -695,7 +694,7 @@ void ExpectIdentical(const TrafficWorld& a, const TrafficWorld& b) {
 
 TEST(TrafficWorldTest, TwoWorldsSteppedIdenticallyAreBitIdentical) {
   const LaneNetwork net(StraightRoad(3));
-  TrafficWorld a(&net, BusyRoad(net, 5)), b(&net, BusyRoad(net, 5));
+  TrafficWorld a(&net, BusyRoad(5)), b(&net, BusyRoad(5));
   EgoView ego;
   ego.state = {60.0, 3.6, 0.0, 9.0};
   int lane_changes = 0;
@@ -796,7 +795,7 @@ TEST(TrafficWorldTest, FromPosesReadsLaneChangesFromOffsetAndHeading) {
 
 TEST(TrafficWorldTest, FromPosesReproducesAWorldsPoses) {
   const LaneNetwork net(StraightRoad(3));
-  TrafficWorld w(&net, BusyRoad(net, 9));
+  TrafficWorld w(&net, BusyRoad(9));
   double t = 0;
   Simulate(w, NoEgo(), 30, &t);
   std::vector<State> poses;
