@@ -60,6 +60,7 @@ class TreeBuilder {
           BuildStage(*p_.reference, node, target, steps_, dt_s_, o_.limits);
       if (!stage) return;
       if (stage->end.state.speed_mps > p_.speed_limit_mps + o_.speed_limit_margin_mps) return;
+      if (o_.end_on_lane && !OnSomeLane(stage->end.state.position())) return;
       if (!CheckFeasibility(node.state, stage->rows, dt_s_, o_.limits).feasible) return;
       children.push_back(std::move(*stage));
     };
@@ -72,6 +73,13 @@ class TreeBuilder {
     }
     if (o_.hard_brake_mps2) consider({lane * p_.lane_width_m, *o_.hard_brake_mps2, 0.0});
     return children;
+  }
+
+  bool OnSomeLane(const Point2& p) const {
+    const LaneNetwork* lanes = p_.scene->lanes;
+    if (lanes == nullptr || lanes->locator().empty()) return true;
+    const LaneLocator::Nearest n = lanes->locator().Query(p);
+    return n.distance_m <= 0.5 * n.width_m + 1e-6;
   }
 
   // The prediction plan's second half: keep the end's lateral offset, hold

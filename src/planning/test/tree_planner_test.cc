@@ -76,6 +76,14 @@ struct World {
   SceneSnapshot scene;
 };
 
+// The planner with its grid unfiltered by the map (end_on_lane off): the
+// tests that count the tree's shape want every grid point.
+TreePlanner FullGridPlanner() {
+  TreePlannerOptions o;
+  o.end_on_lane = false;
+  return TreePlanner(o);
+}
+
 // Wraps a predictor and records every call.
 class RecordingPredictor final : public Predictor {
  public:
@@ -195,7 +203,7 @@ TEST(TreePlannerTest, BuildsAtMostOneHundredFeasibleLeavesAndPredictsOnce) {
   w.AddHuman({60.0, 7.2, 0.0, 15.0}, kCar);
   const ConstantVelocityPredictor cv;
   const RecordingPredictor recorder(cv);
-  const PlanResult r = TreePlanner().Plan(w.Problem(), recorder);
+  const PlanResult r = FullGridPlanner().Plan(w.Problem(), recorder);
   ASSERT_EQ(r.status, PlanResult::Status::kOk);
   // At 20 m/s every default child of every node is feasible: 10 × 10.
   EXPECT_EQ(r.num_candidates, 100);
@@ -247,7 +255,7 @@ TEST(TreePlannerTest, DropsChildrenEndingAboveTheSpeedLimitPlusMargin) {
   World w(3, 1, 0.0, 24.0);
   const ConstantVelocityPredictor cv;
   const RecordingPredictor recorder(cv);
-  const PlanResult r = TreePlanner().Plan(w.Problem(), recorder);
+  const PlanResult r = FullGridPlanner().Plan(w.Problem(), recorder);
   EXPECT_EQ(r.num_candidates, 61);
   ASSERT_EQ(recorder.calls.size(), 1u);
   EXPECT_EQ(recorder.calls[0].num_plans, 7);
@@ -311,7 +319,7 @@ TEST(TreePlannerTest, ExecutesTheChildOfTheMostLikelyScenarioUnderTheTreePolicy)
     paths[1][0].push_back({40.0 + 15.0 * (h + 1) * kDt, 0.0});
   }
   const FixedFuturesPredictor predictor(paths, {p0, p1});
-  const TreePlanner planner;
+  const TreePlanner planner = FullGridPlanner();
   const PlanResult r = planner.Plan(w.Problem(), predictor);
   ASSERT_EQ(r.status, PlanResult::Status::kOk);
   ASSERT_EQ(r.num_candidates, 100);
@@ -380,6 +388,27 @@ TEST(TreePlannerTest, ExecutesTheChildOfTheMostLikelyScenarioUnderTheTreePolicy)
   }
   EXPECT_EQ(r.leaf_branch[committed], 6);
   EXPECT_EQ(r.leaf_branch[most_likely_only], 6);
+}
+
+TEST(TreePlannerTest, ChangesOnlyIntoLanesThatExist) {
+  // Ego in the right lane of two: no child may end right of it (the
+  // shoulder), so the tree is the 10-child grid minus the three "-1" lateral
+  // targets at each stage, and from the left lane minus the "+1" ones.
+  World w(2, 0, 0.0, 15.0);
+  const ConstantVelocityPredictor cv;
+  const PlanResult r = TreePlanner().Plan(w.Problem(), cv);
+  ASSERT_EQ(r.status, PlanResult::Status::kOk);
+  // First stage: 3 keep + 3 left + brake = 7 nodes; second stage from a
+  // right-lane node 7 children, from a left-lane node 7 (3 keep, 3 right, brake).
+  EXPECT_EQ(r.prediction.num_plans, 7);
+  EXPECT_EQ(r.num_candidates, 49);
+  for (int k = 0; k < r.num_candidates; ++k)
+    for (const State& row : Leaf(r, k)) {
+      EXPECT_GE(row.y_m, -1e-9) << "leaf " << k;
+      EXPECT_LE(row.y_m, kLaneWidth + 1e-9) << "leaf " << k;
+    }
+  // Without the filter the same scene has the full grid (100 leaves).
+  EXPECT_EQ(FullGridPlanner().Plan(w.Problem(), cv).num_candidates, 100);
 }
 
 TEST(TreePlannerTest, PlansAreBitwiseDeterministic) {
@@ -550,7 +579,7 @@ TEST(TreePlannerTest, TimesAFullTreeWithFifteenHumansAndThreeModes) {
     w.AddHuman({-60.0 + 12.0 * i, lane * kLaneWidth, 0.0, 12.0 + (i % 4)}, kCar);
   }
   const DriftPredictor predictor;
-  const TreePlanner planner;
+  const TreePlanner planner = FullGridPlanner();
   PlanResult r = planner.Plan(w.Problem(), predictor);  // warm-up
   ASSERT_EQ(r.num_candidates, 100);
   ASSERT_EQ(r.prediction.num_modes, 3);
