@@ -1,7 +1,9 @@
 // `hindsight score`, `mine`, `compare`: the metrics over logs, and their failure sets.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -168,6 +170,7 @@ void AddMineCommand(CLI::App& app) {
 void AddCompareCommand(CLI::App& app) {
   struct Args {
     std::string scores, top = "0.2", aggregate = "mean", metrics;
+    std::vector<std::string> only;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -179,6 +182,11 @@ void AddCompareCommand(CLI::App& app) {
   cmd->add_option("--metrics", args->metrics,
                   "Which metrics (default: every one the table has, of grm,rm,ade,fde,minade,"
                   "minfde,trfd)");
+  cmd->add_option("--only", args->only,
+                  "Also list the scenes in one failure set and none of some others: A-B[-C...]\n"
+                  "(e.g. grm-rm, rm-grm, ade-grm-rm); repeatable")
+      ->expected(1)
+      ->take_all();
   cmd->callback([args] {
     const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
     const Aggregate aggregate =
@@ -188,6 +196,26 @@ void AddCompareCommand(CLI::App& app) {
     const ScoreTable t = ReadScoreTable(args->scores);
     if (args->metrics.empty()) metrics = AvailableMetrics(t, aggregate);
     if (metrics.empty()) ThrowInvalid("compare: {}: no metric columns to compare", args->scores);
+    // --only A-B[-C...]: checked against the compared metrics before any output.
+    std::vector<std::pair<std::string, std::vector<std::size_t>>> only;
+    for (const std::string& spec : args->only) {
+      std::vector<std::size_t> picked;
+      for (std::size_t start = 0;;) {
+        const std::size_t dash = spec.find('-', start);
+        const std::string name = spec.substr(start, dash - start);
+        const auto it = std::find(metrics.begin(), metrics.end(), name);
+        if (it == metrics.end())
+          throw UsageError(
+              fmt::format("compare: --only {}: \"{}\" is not one of the compared metrics ({})",
+                          spec, name, fmt::join(metrics, ", ")));
+        picked.push_back(static_cast<std::size_t>(it - metrics.begin()));
+        if (dash == std::string::npos) break;
+        start = dash + 1;
+      }
+      if (picked.size() < 2)
+        throw UsageError(fmt::format("compare: --only {}: expected A-B[-C...]", spec));
+      only.emplace_back(spec, std::move(picked));
+    }
     const std::vector<FailureSet> sets =
         OnTable(args->scores, [&] { return BuildFailureSets(t, metrics, top, aggregate); });
     const CorrelationMatrix spearman =
@@ -216,6 +244,16 @@ void AddCompareCommand(CLI::App& app) {
       rows.push_back(std::move(row));
     }
     PrintTable(header, rows);
+    if (!only.empty()) std::printf("\nScenes in one failure set and not the others\n");
+    for (const auto& [spec, picked] : only) {
+      std::vector<FailureSet> others;
+      for (std::size_t i = 1; i < picked.size(); ++i) others.push_back(sets[picked[i]]);
+      std::vector<std::string> ids;
+      for (const std::size_t scene : OnlyIn(sets[picked[0]], others))
+        ids.push_back(t.scenes[scene]);
+      std::printf("%s (%zu): %s\n", spec.c_str(), ids.size(),
+                  fmt::format("{}", fmt::join(ids, " ")).c_str());
+    }
   });
 }
 

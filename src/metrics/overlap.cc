@@ -91,4 +91,16 @@ double SpearmanCorrelation(std::span<const double> x, std::span<const double> y)
   return sxy / std::sqrt(sxx * syy);
 }
 
+std::vector<std::size_t> OnlyIn(const FailureSet& in, std::span<const FailureSet> not_in) {
+  std::vector<std::size_t> out(in.scenes.begin(), in.scenes.end());
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  std::erase_if(out, [&](std::size_t scene) {
+    return std::any_of(not_in.begin(), not_in.end(), [&](const FailureSet& other) {
+      return std::find(other.scenes.begin(), other.scenes.end(), scene) != other.scenes.end();
+    });
+  });
+  return out;
+}
+
 }  // namespace hindsight

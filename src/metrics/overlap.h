@@ -35,6 +35,10 @@ struct OverlapMatrix {
 /// The diagonal is 1 (NaN for an empty set).
 OverlapMatrix ComputeOverlapMatrix(std::span<const FailureSet> sets);
 
+/// The scenes of `in` found by none of `not_in` (the scenes one metric flags
+/// and the others miss, e.g. GRM but not RM), sorted ascending, each once.
+std::vector<std::size_t> OnlyIn(const FailureSet& in, std::span<const FailureSet> not_in);
+
 /// Spearman rank correlation of x and y: the Pearson correlation of their
 /// ranks, tied values taking the average of the ranks they span (1-based).
 /// Pairs where x[i] or y[i] is NaN are dropped before ranking. NaN when fewer

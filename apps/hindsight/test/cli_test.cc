@@ -16,6 +16,7 @@
 #include <initializer_list>
 #include <iterator>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
@@ -767,6 +768,33 @@ TEST_F(CliTest, SimulateRejectsBadOptionsBeforeAnyWork) {
                      {"replan"});
   ExpectOneLineError(Run({"simulate", "--out", "d.json"}), kUsageError, {"--out"});
   EXPECT_FALSE(fs::exists(Path("d.db")));
+}
+
+TEST_F(CliTest, CompareListsTheScenesOnlyOneMetricFlags) {
+  RunOk({"example", "--out", "demo.db"});
+  RunOk({"score", "demo.db", "--out", "s.csv", "--quiet"});
+  const auto mined = [&](const std::string& metric) {
+    RunOk({"mine", "s.csv", "--metric", metric, "--top", "3", "--out", metric + ".txt"});
+    const auto ids = Lines(ReadFile(Path(metric + ".txt")));
+    return std::set<std::string>(ids.begin(), ids.end());
+  };
+  const auto grm = mined("grm"), rm = mined("rm"), ade = mined("ade");
+  std::vector<std::string> expected;
+  for (const auto& id : ade)
+    if (!grm.count(id) && !rm.count(id)) expected.push_back(id);
+  std::sort(expected.begin(), expected.end());
+  const RunResult r =
+      RunOk({"compare", "s.csv", "--top", "3", "--only", "ade-grm-rm", "--only", "grm-rm"});
+  std::string line;
+  for (const auto& l : Lines(r.out))
+    if (l.rfind("ade-grm-rm (", 0) == 0) line = l;
+  ASSERT_FALSE(line.empty()) << r.out;
+  std::vector<std::string> listed = Words(line.substr(line.find(':') + 1));
+  std::sort(listed.begin(), listed.end());
+  EXPECT_EQ(listed, expected);
+  ExpectOneLineError(Run({"compare", "s.csv", "--only", "grm-nosuch"}), kUsageError,
+                     {"nosuch", "not one of the compared metrics"});
+  ExpectOneLineError(Run({"compare", "s.csv", "--only", "grm"}), kUsageError, {"A-B"});
 }
 
 }  // namespace

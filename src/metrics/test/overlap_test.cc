@@ -13,6 +13,18 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+TEST(OnlyInTest, KeepsTheScenesNoOtherSetFound) {
+  const FailureSet grm{"grm", {7, 2, 5, 2}};
+  const FailureSet rm{"rm", {5, 9}};
+  const FailureSet ade{"ade", {1, 7}};
+  const std::vector<FailureSet> rm_only{rm};
+  EXPECT_EQ(OnlyIn(grm, rm_only), (std::vector<std::size_t>{2, 7}));  // sorted, once
+  const std::vector<FailureSet> both{rm, ade};
+  EXPECT_EQ(OnlyIn(grm, both), (std::vector<std::size_t>{2}));
+  EXPECT_EQ(OnlyIn(grm, {}), (std::vector<std::size_t>{2, 5, 7}));
+  EXPECT_TRUE(OnlyIn(FailureSet{"x", {}}, both).empty());
+}
+
 TEST(OverlapTest, IsNotSymmetricWhenSetSizesDiffer) {
   // A = {0, 1, 2, 3}, B = {2, 3}: |A ∩ B| = 2.
   const std::vector<std::size_t> a{0, 1, 2, 3}, b{3, 2};
