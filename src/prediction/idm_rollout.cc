@@ -38,6 +38,14 @@ DriverParams ApplyMode(DriverParams p, const IdmRolloutMode& mode) {
 /// Whether another road user is on `lane` ahead of `me` within range_m:
 /// its centre projects ahead on the lane's centreline and within half the
 /// lane's width of it.
+// True when `pose` is within `zone_m` of the end of `lane` and the lane has
+// successors (a give-way line: the vehicle waits there, it is not parked).
+bool NearLaneEnd(const LaneNetwork& lanes, int lane, const State& pose, double zone_m) {
+  if (lanes.successors(lane).empty()) return false;
+  const LaneCurve& curve = lanes.curve(lane);
+  return curve.length_m() - curve.Project(pose.position()).s_m <= zone_m;
+}
+
 bool HasUserAhead(const LaneNetwork& lanes, int lane, const State& me,
                   const std::vector<const State*>& others, double range_m) {
   const LaneCurve& curve = lanes.curve(lane);
@@ -118,6 +126,9 @@ std::string IdmRolloutOptions::Validate() const {
     return fmt::format("stationary_speed_mps = {}: must be finite and >= 0", stationary_speed_mps);
   if (!FiniteNonNegative(stationary_window_s))
     return fmt::format("stationary_window_s = {}: must be finite and >= 0", stationary_window_s);
+  if (!FiniteNonNegative(stationary_waiting_zone_m))
+    return fmt::format("stationary_waiting_zone_m = {}: must be finite and >= 0",
+                       stationary_waiting_zone_m);
   if (!FiniteNonNegative(stationary_leader_range_m))
     return fmt::format("stationary_leader_range_m = {}: must be finite and >= 0",
                        stationary_leader_range_m);
@@ -172,7 +183,8 @@ Prediction IdmRolloutPredictor::Predict(const SceneSnapshot& scene, const EgoPla
     if (options_.hold_stationary && lane >= 0 &&
         Stationary(scene.humans[a], scene.dt_s, options_.stationary_window_s,
                    options_.stationary_speed_mps) &&
-        !HasUserAhead(lanes, lane, poses[a], users, options_.stationary_leader_range_m)) {
+        !HasUserAhead(lanes, lane, poses[a], users, options_.stationary_leader_range_m) &&
+        !NearLaneEnd(lanes, lane, poses[a], options_.stationary_waiting_zone_m)) {
       params[a].stopped = true;
     }
   }

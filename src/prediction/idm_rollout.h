@@ -47,8 +47,12 @@ struct IdmRolloutOptions {
   /// that has no road user (human or ego) on its lane ahead within
   /// `stationary_leader_range_m`, is taken for parked / broken down and
   /// predicted to stand still (DriverParams::stopped). A stationary human
-  /// with someone just ahead is queueing and follows the rules.
+  /// with someone just ahead is queueing and follows the rules, and so is one
+  /// within `stationary_waiting_zone_m` of the end of a lane that has
+  /// successors: it is waiting at a give-way line (intersection, merge),
+  /// not parked, and the traffic rules release it when the gap opens.
   bool hold_stationary = true;
+  double stationary_waiting_zone_m = 15.0;  ///< >= 0
   double stationary_speed_mps = 0.1;        ///< >= 0
   double stationary_window_s = 1.0;         ///< >= 0
   double stationary_leader_range_m = 25.0;  ///< >= 0

@@ -25,9 +25,10 @@ int WholeSteps(double period_s, double dt_s) {
 // The ego's route as the planner's reference: the lanes from the one the ego
 // is in onwards. The ego stays on its planned route while it is within its
 // lanes; after a lane change it follows the new lane and its successors
-// (the successor best aligned with the lane's end direction).
+// (RouteAlongSuccessors: the successor best aligned with its heading).
 class EgoRoute {
  public:
+  static constexpr double kRouteLength_m = 1000.0;
   EgoRoute(const LaneNetwork& network, std::vector<int> route)
       : network_(network), route_(std::move(route)) {}
 
@@ -44,13 +45,9 @@ class EgoRoute {
     }
     const int lane = network_.LaneOf(pose);
     if (lane < 0) return -1;
-    // Left the route (a lane change): continue along the new lane.
-    route_.assign(1, lane);
-    for (int guard = 0; guard < 8; ++guard) {
-      const auto& next = network_.successors(route_.back());
-      if (next.empty()) break;
-      route_.push_back(next.front());
-    }
+    // Left the route (a lane change): continue along the new lane and the
+    // successors best aligned with the ego's heading (the traffic's rule).
+    route_ = RouteAlongSuccessors(network_, lane, pose.heading_rad, kRouteLength_m);
     position_ = 0;
     Rebuild();
     return lane;
@@ -101,10 +98,10 @@ AgentTrack Track(int agent, const std::string& id, const std::string& type, cons
 }  // namespace
 
 std::string SimulationOptions::Validate() const {
-  if (!(replan_period_s > 0.0) || !std::isfinite(replan_period_s))
-    return fmt::format("replan_period_s = {}: must be finite and > 0", replan_period_s);
-  if (!(history_s >= 0.0) || !std::isfinite(history_s))
-    return fmt::format("history_s = {}: must be finite and >= 0", history_s);
+  if (!(replan_period_s > 0.0 && replan_period_s <= 3600.0))
+    return fmt::format("replan_period_s = {}: must be in (0, 3600]", replan_period_s);
+  if (!(history_s >= 0.0 && history_s <= 3600.0))
+    return fmt::format("history_s = {}: must be in [0, 3600]", history_s);
   if (predicted_reward_samples < 1)
     return fmt::format("predicted_reward_samples = {}: must be >= 1", predicted_reward_samples);
   if (std::string e = planner.Validate(); !e.empty()) return "planner." + e;
@@ -166,8 +163,17 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
     ThrowInvalid("simulation options: {}", e);
   const int replan_every = WholeSteps(options.replan_period_s, dt);
   const int history_steps = static_cast<int>(std::llround(options.history_s / dt));
+  if (!(scenario.duration_s / dt <= 1e7))
+    ThrowInvalid("scenario \"{}\": duration_s = {} at dt_s = {}: more than 1e7 steps", scenario.id,
+                 scenario.duration_s, dt);
+  // The scene's replans cover duration_s; the log runs one planning horizon
+  // longer (the robot keeps driving and replanning, unlogged), so that every
+  // logged replan is scored against a complete observed future.
   const int num_steps = static_cast<int>(std::llround(scenario.duration_s / dt));
-  const int num_rows = num_steps + 1;
+  const int horizon_steps =
+      static_cast<int>(std::llround(2.0 * options.planner.stage_duration_s / dt));
+  const int total_steps = num_steps + horizon_steps;
+  const int num_rows = total_steps + 1;
 
   const LaneNetwork network(scenario.map);
   TrafficWorld traffic(&network, scenario.humans, options.traffic);
@@ -217,7 +223,8 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
   std::vector<State> plan_rows;  // the executed candidate, consumed row by row
   std::size_t plan_next = 0;
 
-  for (int step = 0; step < num_steps; ++step) {
+  for (int step = 0; step < total_steps; ++step) {
+    const bool in_scene = step < num_steps;
     if (step % replan_every == 0) {
       const int lane = route.Update(ego);
       SceneSnapshot snapshot;
@@ -240,9 +247,9 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
       PlanResult plan = planner.Plan(problem, predictor);
       result.planner_seconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (plan.status != PlanResult::Status::kOk) result.measures.AddFallback();
+      if (in_scene && plan.status != PlanResult::Status::kOk) result.measures.AddFallback();
 
-      Replan& r = log.replans.emplace_back();
+      Replan r;
       r.step = step;
       r.num_candidates = plan.num_candidates;
       r.horizon = plan.horizon;
@@ -264,11 +271,14 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
         r.predicted_rewards = EquallyWeightedSamples(
             plan.executed_mode_rewards, plan.executed_mode_probs, options.predicted_reward_samples);
       }
+      if (in_scene) {
+        log.replans.push_back(std::move(r));
+        ++result.replans;
+      }
       plan_rows.assign(
           plan.candidates.begin() + static_cast<std::ptrdiff_t>(plan.executed) * plan.horizon,
           plan.candidates.begin() + static_cast<std::ptrdiff_t>(plan.executed + 1) * plan.horizon);
       plan_next = 0;
-      ++result.replans;
     }
     // Humans react to the ego where it is now; then the ego moves along its plan.
     traffic.Step(EgoView{ego, scenario.ego_size, true}, dt, (step + 1) * dt);
@@ -278,7 +288,8 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
       ego = StepUnicycle(ego, UnicycleControl{}, dt, options.planner.limits);
     }
     const std::vector<State> poses = record(ego);
-    result.measures.AddFrame(ego, scenario.ego_size, poses, human_sizes, network.locator());
+    if (in_scene)
+      result.measures.AddFrame(ego, scenario.ego_size, poses, human_sizes, network.locator());
   }
 
   for (std::size_t i = 0; i < log.agents.size(); ++i) {

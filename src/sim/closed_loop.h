@@ -89,6 +89,11 @@ struct SimulationResult {
 };
 
 /// Runs `scenario` in closed loop with the tree planner and `predictor`.
+/// Replans are logged every replan_period_s over the scene's duration_s; the
+/// states run one planning horizon (2 x stage_duration_s) longer, the robot
+/// still driving and replanning (unlogged), so that every logged replan is
+/// scored against a complete observed future. Closed-loop measures cover the
+/// scene's duration only.
 /// Deterministic: the same scenario, options and predictor give a
 /// bit-identical log. Throws InvalidInput for invalid options.
 SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& predictor,

@@ -90,7 +90,7 @@ TEST(ClosedLoopTest, LogsEveryReplanInTheDeploymentFormat) {
   EXPECT_EQ(d.scene, s.id);
   EXPECT_EQ(d.agents.size(), s.humans.size() + 1);
   EXPECT_TRUE(d.agents[0].is_ego);
-  EXPECT_EQ(d.agents[0].rows.size(), 31u);  // 3 s at 0.1 s, both ends
+  EXPECT_EQ(d.agents[0].rows.size(), 61u);  // 3 s at 0.1 s, both ends, + the 3 s horizon
   ASSERT_EQ(d.replans.size(), 6u);          // every 0.5 s: steps 0, 5, ..., 25
   for (std::size_t i = 0; i < d.replans.size(); ++i) {
     const Replan& rp = d.replans[i];
@@ -102,7 +102,8 @@ TEST(ClosedLoopTest, LogsEveryReplanInTheDeploymentFormat) {
     ASSERT_TRUE(rp.predicted_rewards.has_value());
     EXPECT_EQ(rp.predicted_rewards->size(), 20u);
     // The ego executes its plan: the next rows are the executed candidate's.
-    for (int h = 1; h <= 5 && rp.step + h < 31; ++h) {
+    ASSERT_LE(rp.step + rp.horizon, 60);  // every logged horizon fully observed
+    for (int h = 1; h <= 5; ++h) {
       const State& row = d.agents[0].rows[rp.step + h];
       const State& planned = rp.candidate(rp.executed, h - 1);
       EXPECT_EQ(row.x_m, planned.x_m);
