@@ -60,7 +60,7 @@ class TreeBuilder {
           BuildStage(*p_.reference, node, target, steps_, dt_s_, o_.limits);
       if (!stage) return;
       if (stage->end.state.speed_mps > p_.speed_limit_mps + o_.speed_limit_margin_mps) return;
-      if (o_.end_on_lane && !OnSomeLane(stage->end.state.position())) return;
+      if (o_.end_on_lane && !OnSomeLane(stage->end.state)) return;
       if (!CheckFeasibility(node.state, stage->rows, dt_s_, o_.limits).feasible) return;
       children.push_back(std::move(*stage));
     };
@@ -75,11 +75,12 @@ class TreeBuilder {
     return children;
   }
 
-  bool OnSomeLane(const Point2& p) const {
+  // True when `end` lies in a lane driven its way (LaneOf: within half the
+  // lane's width, direction within 60°), or the map has no lanes.
+  bool OnSomeLane(const State& end) const {
     const LaneNetwork* lanes = p_.scene->lanes;
-    if (lanes == nullptr || lanes->locator().empty()) return true;
-    const LaneLocator::Nearest n = lanes->locator().Query(p);
-    return n.distance_m <= 0.5 * n.width_m + 1e-6;
+    if (lanes == nullptr || lanes->num_lanes() == 0) return true;
+    return lanes->LaneOf(end, /*slack_m=*/1e-6) >= 0;
   }
 
   // The prediction plan's second half: keep the end's lateral offset, hold

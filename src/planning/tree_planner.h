@@ -56,10 +56,11 @@ struct TreePlannerOptions {
   FeasibilityLimits limits;
   /// End speeds above the path's speed limit by more than this are dropped.
   double speed_limit_margin_mps = 1.0;
-  /// Drop children whose end point lies on no lane (farther from every
-  /// centreline than half that lane's width): the robot changes only into
-  /// lanes that exist, never onto the shoulder. Ignored when the scene's map
-  /// has no lanes.
+  /// Drop children whose end state lies in no lane driven its way (farther
+  /// than half a width from every centreline whose direction is within 60°
+  /// of the end heading: LaneNetwork::LaneOf): the robot changes only into
+  /// lanes that exist and go its way, never onto the shoulder or into
+  /// oncoming traffic. Ignored when the scene's map has no lanes.
   bool end_on_lane = true;
   TppParams cost;  ///< L = −R_tpp with these parameters
   /// Empty when valid, else a message naming the field and its value, e.g.

@@ -411,6 +411,24 @@ TEST(TreePlannerTest, ChangesOnlyIntoLanesThatExist) {
   EXPECT_EQ(FullGridPlanner().Plan(w.Problem(), cv).num_candidates, 100);
 }
 
+TEST(TreePlannerTest, NeverPlansIntoOncomingTraffic) {
+  // Lane 1 runs the other way (-x): it is no lane for the ego to change into.
+  RoadMap map = StraightRoad(2);
+  std::reverse(map.lanes[1].centerline.begin(), map.lanes[1].centerline.end());
+  map.lanes[1].right.reset();
+  map.lanes[0].left.reset();
+  World w(2, 0, 0.0, 15.0);
+  w.network = LaneNetwork(map);
+  w.reference = w.network.curve(0);
+  const ConstantVelocityPredictor cv;
+  const PlanResult r = TreePlanner().Plan(w.Problem(), cv);
+  ASSERT_EQ(r.status, PlanResult::Status::kOk);
+  EXPECT_EQ(r.prediction.num_plans, 4);  // keep x 3 accelerations + hard brake
+  EXPECT_EQ(r.num_candidates, 16);
+  for (int k = 0; k < r.num_candidates; ++k)
+    for (const State& row : Leaf(r, k)) EXPECT_NEAR(row.y_m, 0.0, 1e-9) << "leaf " << k;
+}
+
 TEST(TreePlannerTest, PlansAreBitwiseDeterministic) {
   World w(3, 1, 0.0, 15.0);
   w.AddHuman({35.0, kLaneWidth, 0.0, 0.0}, kCar);
