@@ -9,6 +9,7 @@ set_target_properties(hindsight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BI
 if(HINDSIGHT_BUILD_TESTS)
   # End-to-end tests: run the real binary on files in a temporary directory.
   add_executable(hindsight_cli_test test/cli_test.cc)
+  target_include_directories(hindsight_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(hindsight_cli_test PRIVATE nlohmann_json::nlohmann_json
                                                    GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(hindsight_cli_test PRIVATE HINDSIGHT_CLI="$<TARGET_FILE:hindsight>"
@@ -18,9 +19,10 @@ if(HINDSIGHT_BUILD_TESTS)
 endif()
 
 if(HINDSIGHT_BUILD_TESTS)
-  # End-to-end tests of `hindsight render` (same harness as hindsight_cli_test).
+  # End-to-end tests of `hindsight render` (same harness, test/cli_harness.h).
   add_executable(hindsight_render_cli_test test/render_cli_test.cc)
-  target_include_directories(hindsight_render_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(hindsight_render_cli_test PRIVATE ${PROJECT_SOURCE_DIR}
+                                                               ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(hindsight_render_cli_test PRIVATE GTest::gtest GTest::gmock
                                                           GTest::gtest_main)
   target_compile_definitions(hindsight_render_cli_test

@@ -3,31 +3,25 @@
 // standard output, standard error, exit code and the files it writes.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
-#include <initializer_list>
-#include <iterator>
 #include <map>
-#include <set>
 #include <nlohmann/json.hpp>
 #include <ostream>
-#include <sstream>
+#include <set>
 #include <string>
-#include <string_view>
 #include <vector>
+
+#include "apps/hindsight/test/cli_harness.h"
 
 namespace hindsight {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace cli_harness;
 using nlohmann::json;
 using ::testing::AllOf;
 using ::testing::ElementsAre;
@@ -36,114 +30,13 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using ::testing::StartsWith;
 
-constexpr int kOk = 0, kIoError = 1, kUsageError = 2, kInvalidInput = 3;
-
-// What one run of the binary did.
-struct RunResult {
-  int exit_code = -1;  ///< the exit status, or 128 + signal when killed by a signal
-  std::string out;     ///< standard output
-  std::string err;     ///< standard error
-};
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in.good()) << "cannot read " << path;
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void WriteFile(const fs::path& path, std::string_view text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  ASSERT_TRUE(out.good()) << "cannot write " << path;
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
-// Splits on runs of blanks (the printed tables) or on one character (CSV).
-std::vector<std::string> Words(const std::string& line) {
-  std::vector<std::string> words;
-  std::istringstream in(line);
-  for (std::string w; in >> w;) words.push_back(w);
-  return words;
-}
-std::vector<std::string> Split(const std::string& line, char sep) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, sep)) fields.push_back(field);
-  if (!line.empty() && line.back() == sep) fields.emplace_back();
-  return fields;
-}
-
-// A shell word: 'text' with embedded quotes escaped.
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string SourcePath(const std::string& relative) {
-  return std::string(HINDSIGHT_SOURCE_DIR) + "/" + relative;
-}
-
 // The hand-written scene of the docs, the base every bad input is made from.
 json MinimalScene() {
   return json::parse(ReadFile(SourcePath("docs/examples/minimal_scene.json")));
 }
 
-class CliTest : public ::testing::Test {
+class CliTest : public CliFixture {
  protected:
-  void SetUp() override {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "." + info->name();
-    std::replace(name.begin(), name.end(), '/', '_');
-    dir_ = fs::temp_directory_path() / ("hindsight_cli_test-" + std::to_string(getpid()) + "-" +
-                                        std::to_string(counter++) + "-" + name);
-    fs::remove_all(dir_);
-    ASSERT_TRUE(fs::create_directories(dir_)) << dir_;
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir_, ignored);
-  }
-
-  fs::path Path(const std::string& name) const { return dir_ / name; }
-
-  // Runs `hindsight args...` in dir_ with stdin from /dev/null and stdout /
-  // stderr redirected to files (so stderr is never a terminal).
-  RunResult Run(const std::vector<std::string>& args) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    std::string command = "cd " + ShellQuote(dir_.string()) + " && " + ShellQuote(HINDSIGHT_CLI);
-    for (const auto& a : args) command += " " + ShellQuote(a);
-    command += " </dev/null >" + ShellQuote(out.string()) + " 2>" + ShellQuote(err.string());
-    const int status = std::system(command.c_str());
-    RunResult r;
-    if (status != -1 && WIFEXITED(status))
-      r.exit_code = WEXITSTATUS(status);
-    else if (status != -1 && WIFSIGNALED(status))
-      r.exit_code = 128 + WTERMSIG(status);
-    r.out = ReadFile(out);
-    r.err = ReadFile(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
-
-  // Runs a command that must succeed; returns its result.
-  RunResult RunOk(const std::vector<std::string>& args) const {
-    RunResult r = Run(args);
-    std::string joined;
-    for (const auto& a : args) joined += " " + a;
-    EXPECT_EQ(r.exit_code, kOk) << "hindsight" << joined << "\nstderr: " << r.err;
-    return r;
-  }
-
   // The scene ids of a store, through `export` to standard output.
   std::vector<std::string> StoreSceneIds(const std::string& store) const {
     const RunResult r = RunOk({"export", store});
@@ -151,24 +44,7 @@ class CliTest : public ::testing::Test {
     for (const auto& line : Lines(r.out)) ids.push_back(json::parse(line).at("scene"));
     return ids;
   }
-
-  fs::path dir_;
 };
-
-// The contract of every failure: exactly one line on stderr, "hindsight:
-// error: ..." naming what is wrong, the documented exit code, nothing on
-// stdout, and no crash (no "terminate called", no trace, no internal error).
-void ExpectOneLineError(const RunResult& r, int exit_code,
-                        std::initializer_list<std::string_view> needles) {
-  EXPECT_EQ(r.exit_code, exit_code) << "stderr: " << r.err;
-  EXPECT_THAT(r.err, StartsWith("hindsight: error: "));
-  EXPECT_THAT(r.err, EndsWith("\n"));
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr: " << r.err;
-  for (const auto needle : needles) EXPECT_THAT(r.err, HasSubstr(std::string(needle)));
-  EXPECT_THAT(r.err, Not(HasSubstr("terminate called")));
-  EXPECT_THAT(r.err, Not(HasSubstr("internal error")));
-  EXPECT_EQ(r.out, "") << "a failed command printed to stdout";
-}
 
 // A score CSV: comment line, header, rows.
 struct Csv {

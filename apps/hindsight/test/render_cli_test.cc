@@ -4,48 +4,27 @@
 // for the whole suite.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cstdlib>
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <utility>
 #include <vector>
 
+#include "apps/hindsight/test/cli_harness.h"
 #include "report/test/xml_check.h"
 
 namespace hindsight {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::EndsWith;
+using namespace cli_harness;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using ::testing::StartsWith;
-
-constexpr int kOk = 0, kIoError = 1, kUsageError = 2, kInvalidInput = 3;
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in.good()) << "cannot read " << path;
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 int Count(const std::string& haystack, const std::string& needle) {
   int n = 0;
@@ -55,23 +34,7 @@ int Count(const std::string& haystack, const std::string& needle) {
   return n;
 }
 
-// Runs `hindsight args...` in `dir` (stdin /dev/null, stdout/stderr to files).
-RunResult RunIn(const fs::path& dir, const std::vector<std::string>& args) {
-  const fs::path out = dir / ".stdout", err = dir / ".stderr";
-  std::string command = "cd " + ShellQuote(dir.string()) + " && " + ShellQuote(HINDSIGHT_CLI);
-  for (const auto& a : args) command += " " + ShellQuote(a);
-  command += " </dev/null >" + ShellQuote(out.string()) + " 2>" + ShellQuote(err.string());
-  const int status = std::system(command.c_str());
-  RunResult r;
-  if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  r.out = ReadFile(out);
-  r.err = ReadFile(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
-
-class RenderCliTest : public ::testing::Test {
+class RenderCliTest : public CliFixture {
  protected:
   // Three example scenes: cruise-0000, braking-lead-0001, cut-in-0002.
   static void SetUpTestSuite() {
@@ -89,20 +52,8 @@ class RenderCliTest : public ::testing::Test {
     fs::remove_all(*store_dir_, ignored);
     delete store_dir_;
   }
-  void SetUp() override {
-    static std::atomic<int> counter{0};
-    dir_ = *store_dir_ / ("t" + std::to_string(counter++));
-    ASSERT_TRUE(fs::create_directories(dir_));
-  }
 
   std::string Store() const { return (*store_dir_ / "demo.db").string(); }
-  fs::path Path(const std::string& name) const { return dir_ / name; }
-  RunResult Run(const std::vector<std::string>& args) const { return RunIn(dir_, args); }
-  RunResult RunOk(const std::vector<std::string>& args) const {
-    RunResult r = Run(args);
-    EXPECT_EQ(r.exit_code, kOk) << r.err;
-    return r;
-  }
 
   // The step and GRM (as the score table writes it) of the highest-GRM replan
   // of `scene`, from `score --steps`.
@@ -113,9 +64,7 @@ class RenderCliTest : public ::testing::Test {
     std::pair<std::string, double> best{"", -1.0};
     while (std::getline(in, line)) {
       if (line.empty() || line[0] == '#') continue;
-      std::vector<std::string> f;
-      std::stringstream ss(line);
-      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      const std::vector<std::string> f = Split(line, ',');
       if (header.empty()) {
         header = f;
         continue;
@@ -132,19 +81,8 @@ class RenderCliTest : public ::testing::Test {
   }
 
   static fs::path* store_dir_;
-  fs::path dir_;
 };
 fs::path* RenderCliTest::store_dir_ = nullptr;
-
-void ExpectOneLineError(const RunResult& r, int exit_code,
-                        const std::vector<std::string>& needles) {
-  EXPECT_EQ(r.exit_code, exit_code) << r.err;
-  EXPECT_THAT(r.err, StartsWith("hindsight: error: "));
-  EXPECT_THAT(r.err, EndsWith("\n"));
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  for (const auto& n : needles) EXPECT_THAT(r.err, HasSubstr(n));
-  EXPECT_EQ(r.out, "");
-}
 
 TEST_F(RenderCliTest, StepSvgShowsTheScoredRegret) {
   const auto [step, grm] = HighestGrmStep("cut-in-0002");
@@ -186,7 +124,7 @@ TEST_F(RenderCliTest, HtmlAnimatesEveryReplanAndOpensAtTheStep) {
 }
 
 TEST_F(RenderCliTest, RendersTheMinimalJsonScene) {
-  const std::string json = std::string(HINDSIGHT_SOURCE_DIR) + "/docs/examples/minimal_scene.json";
+  const std::string json = SourcePath("docs/examples/minimal_scene.json");
   RunOk({"render", json, "--scene", "minimal-0001", "--step", "15", "--out", "m.svg"});
   const auto xml = testing::CheckXml(ReadFile(Path("m.svg")));
   ASSERT_TRUE(xml.ok()) << xml.error;
@@ -207,7 +145,7 @@ TEST_F(RenderCliTest, UnknownSceneListsKnownIds) {
   ExpectOneLineError(r, kInvalidInput,
                      {"no scene \"cut-in-9\"", "known: \"cut-in-0002\", ", "(3 scenes)"});
   EXPECT_FALSE(fs::exists(Path("x.svg")));
-  const std::string json = std::string(HINDSIGHT_SOURCE_DIR) + "/docs/examples/minimal_scene.json";
+  const std::string json = SourcePath("docs/examples/minimal_scene.json");
   ExpectOneLineError(Run({"render", json, "--scene", "nope", "--out", "x.svg"}), kInvalidInput,
                      {"no scene \"nope\"", "known: \"minimal-0001\" (1 scene)"});
 }
