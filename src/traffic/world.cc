@@ -447,6 +447,18 @@ class TrafficStep {
     return user != ego_ || veh_[i].params.reacts_to_ego;
   }
 
+  // Whether driver i considers `user` and that user's centre is within the
+  // lookahead (plus i's half length and a 20 m margin) of i's centre: the
+  // cheap pre-filter of the leader and follower searches.
+  bool ConsidersNearby(int i, int user) const {
+    if (!Considers(i, user)) return false;
+    const User& me = sc_.users[i];
+    const User& u = sc_.users[user];
+    const double reach = opt_.lookahead_m + me.hl + 20.0;
+    const double dx = u.x - me.x, dy = u.y - me.y;
+    return dx * dx + dy * dy <= reach * reach;
+  }
+
   // The nearest car-following leader of a driver (vehicle i's body) on a
   // path; crossing users are appended to `crossings` when not null, else
   // count as leaders at speed 0.
@@ -454,12 +466,9 @@ class TrafficStep {
                        std::vector<TrafficWorld::Scratch::Crossing>* crossings) {
     const User& me = sc_.users[i];
     Leader best;
-    const double reach = opt_.lookahead_m + me.hl + 20.0;
     for (int j = 0; j <= n_; ++j) {
-      if (!Considers(i, j)) continue;
+      if (!ConsidersNearby(i, j)) continue;
       const User& u = sc_.users[j];
-      const double dx = u.x - me.x, dy = u.y - me.y;
-      if (dx * dx + dy * dy > reach * reach) continue;
       Hit hit;
       if (!LocateAhead(pieces, num_pieces, s_self, lat_self, opt_.lookahead_m, j, &hit)) continue;
       const double along = Along(u, hit.rel);
@@ -726,16 +735,12 @@ class TrafficStep {
     double s = 0, along = 0;
   };
   Follower NearestFollower(int i, int lane, double s_self) {
-    const User& me = sc_.users[i];
     const double half_w = 0.5 * net_.width_m(lane);
     Follower best;
     double best_s = -kInf;
-    const double reach = opt_.lookahead_m + me.hl + 20.0;
     for (int j = 0; j <= n_; ++j) {
-      if (!Considers(i, j)) continue;
+      if (!ConsidersNearby(i, j)) continue;
       const User& u = sc_.users[j];
-      const double dx = u.x - me.x, dy = u.y - me.y;
-      if (dx * dx + dy * dy > reach * reach) continue;
       LaneCoords c;
       if (!CoordsOn(j, lane, false, &c)) continue;
       if (c.s > s_self || c.s < s_self - opt_.lookahead_m) continue;

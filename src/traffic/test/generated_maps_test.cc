@@ -11,34 +11,19 @@
 #include "geometry/box.h"
 #include "map/lane_geometry.h"
 #include "map/road_generators.h"
+#include "traffic/test/test_maps.h"
 #include "traffic/traffic.h"
 
 namespace hindsight {
 namespace {
 
+using namespace traffic_test;
+
 constexpr double kDt = 0.1;
 
-double MinGap(const TrafficWorld& w) {
-  double best = std::numeric_limits<double>::infinity();
-  const int n = static_cast<int>(w.vehicles().size());
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j)
-      best = std::min(best,
-                      SeparatingAxisGap(OrientedBox::FromState(w.Pose(i), w.vehicles()[i].size),
-                                        OrientedBox::FromState(w.Pose(j), w.vehicles()[j].size)));
-  return best;
-}
-
-Vehicle Car(const std::string& id, std::vector<int> route, double s, double speed,
-            const DriverParams& params = {}) {
-  Vehicle v;
-  v.id = id;
-  v.route = std::move(route);
-  v.s_m = s;
-  v.speed_mps = speed;
-  v.params = params;
-  return v;
-}
+// The smallest gap between two vehicles; the stationary stand-in robot of
+// these tests does not count.
+double MinGap(const TrafficWorld& w) { return traffic_test::MinGap(w, NoEgo()); }
 
 int Lane(const LaneNetwork& net, const std::string& id) {
   const int lane = net.Find(id);

@@ -1,12 +1,17 @@
-// Small hand-built maps for the traffic tests.
+// Small hand-built maps and the vehicle / gap helpers of the traffic tests.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "geometry/box.h"
 #include "map/road_map.h"
+#include "traffic/traffic.h"
 
 namespace hindsight::traffic_test {
 
@@ -71,6 +76,44 @@ inline RoadMap MergeRoad() {
   acc.left = "m0";
   m.lanes.push_back(acc);
   return m;
+}
+
+/// A vehicle `id` on lane route[0] of `route` at arc length `s` (m) with
+/// speed `speed` (m/s) and driver parameters `params`; every other field
+/// default.
+inline Vehicle Car(const std::string& id, std::vector<int> route, double s, double speed,
+                   const DriverParams& params = {}) {
+  Vehicle v;
+  v.id = id;
+  v.route = std::move(route);
+  v.s_m = s;
+  v.speed_mps = speed;
+  v.params = params;
+  return v;
+}
+
+/// A step without the robot.
+inline EgoView NoEgo() {
+  EgoView e;
+  e.present = false;
+  return e;
+}
+
+/// The smallest separating-axis gap (m) between any two vehicles of the
+/// world now, and between each vehicle and the ego when `ego.present`;
+/// +inf when there is no pair.
+inline double MinGap(const TrafficWorld& w, const EgoView& ego) {
+  double best = std::numeric_limits<double>::infinity();
+  const int n = static_cast<int>(w.vehicles().size());
+  for (int i = 0; i < n; ++i) {
+    const OrientedBox a = OrientedBox::FromState(w.Pose(i), w.vehicles()[i].size);
+    for (int j = i + 1; j < n; ++j)
+      best = std::min(
+          best, SeparatingAxisGap(a, OrientedBox::FromState(w.Pose(j), w.vehicles()[j].size)));
+    if (ego.present)
+      best = std::min(best, SeparatingAxisGap(a, OrientedBox::FromState(ego.state, ego.size)));
+  }
+  return best;
 }
 
 }  // namespace hindsight::traffic_test

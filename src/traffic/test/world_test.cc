@@ -21,43 +21,20 @@ using namespace traffic_test;
 
 constexpr double kDt = 0.1;
 
-Vehicle Car(const std::string& id, std::vector<int> route, double s, double speed,
-            DriverParams params = {}) {
-  Vehicle v;
-  v.id = id;
-  v.route = std::move(route);
-  v.s_m = s;
-  v.speed_mps = speed;
-  v.params = params;
-  return v;
-}
-
 DriverParams Stopped() {
   DriverParams p;
   p.stopped = true;
   return p;
 }
 
-EgoView NoEgo() {
-  EgoView e;
-  e.present = false;
-  return e;
-}
-
-// The smallest separating-axis gap between any two vehicles (and the ego
-// when present) of the world now.
-double MinGap(const TrafficWorld& w, const EgoView& ego) {
-  double best = std::numeric_limits<double>::infinity();
-  const int n = static_cast<int>(w.vehicles().size());
-  for (int i = 0; i < n; ++i) {
-    const OrientedBox a = OrientedBox::FromState(w.Pose(i), w.vehicles()[i].size);
-    for (int j = i + 1; j < n; ++j)
-      best = std::min(
-          best, SeparatingAxisGap(a, OrientedBox::FromState(w.Pose(j), w.vehicles()[j].size)));
-    if (ego.present)
-      best = std::min(best, SeparatingAxisGap(a, OrientedBox::FromState(ego.state, ego.size)));
-  }
-  return best;
+// Ten cars "c0" (the leader, at s = lead_s_m) .. "c9" on lane 0 at their
+// equilibrium spacing at 13 m/s: 29 m centre to centre, a 24.5 m gap
+// (s0 + vT) between 4.5 m bodies.
+std::vector<Vehicle> Platoon(double lead_s_m) {
+  std::vector<Vehicle> cars;
+  for (int i = 0; i < 10; ++i)
+    cars.push_back(Car("c" + std::to_string(i), {0}, lead_s_m - i * 29.0, 13.0));
+  return cars;
 }
 
 // Steps `steps` times from time t0, checking that no two boxes ever overlap;
@@ -172,11 +149,7 @@ TEST(TrafficWorldTest, StopsBehindAStoppedVehicle) {
 
 TEST(TrafficWorldTest, PlatoonOfTenWithABrakingLeaderNeverCollides) {
   const LaneNetwork net(StraightRoad(1, 3000));
-  std::vector<Vehicle> cars;
-  // Ten cars at their equilibrium spacing at 13 m/s (s0 + vT = 24.5 m gap).
-  for (int i = 0; i < 10; ++i)
-    cars.push_back(Car("c" + std::to_string(i), {0}, 400 - i * 29.0, 13.0));
-  TrafficWorld w(&net, cars);
+  TrafficWorld w(&net, Platoon(400.0));
   double t = 0;
   EXPECT_GT(Simulate(w, NoEgo(), 50, &t), 0.0);
   // The leader brakes as hard as it can (desired speed far below its speed)
@@ -189,10 +162,7 @@ TEST(TrafficWorldTest, PlatoonOfTenWithABrakingLeaderNeverCollides) {
 
 TEST(TrafficWorldTest, PlatoonBehindAnEgoBrakingToAStopNeverCollides) {
   const LaneNetwork net(StraightRoad(1, 3000));
-  std::vector<Vehicle> cars;
-  for (int i = 0; i < 10; ++i)
-    cars.push_back(Car("c" + std::to_string(i), {0}, 370 - i * 29.0, 13.0));
-  TrafficWorld w(&net, cars);
+  TrafficWorld w(&net, Platoon(370.0));
   EgoView ego;
   ego.state = {400.0, 0.0, 0.0, 13.0};
   double t = 0, min_gap = MinGap(w, ego);
