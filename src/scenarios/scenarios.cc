@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <optional>
 
@@ -171,14 +172,20 @@ class SceneBuilder {
     return added;
   }
 
-  /// Adds cars at random places of `routes` (first lanes) within [s_lo, s_hi]
-  /// until the scene has kMinHumans (or 200 tries have failed): the
+  /// Calls `try_add` (which draws one background human and tries to add
+  /// it) until the scene has kMinHumans or 200 tries have failed: the
   /// background that keeps every scene populated.
+  void TopUpWith(const std::function<void()>& try_add) {
+    for (int tries = 0; tries < 200 && num_humans() < kMinHumans; ++tries) try_add();
+  }
+
+  /// Tops the scene up (TopUpWith) with cars at random places of `routes`
+  /// (first lanes), s drawn from `s_m`, speed from `speed_mps`.
   void TopUp(const std::vector<std::vector<int>>& routes, Range s_m, Range speed_mps) {
-    for (int tries = 0; tries < 200 && num_humans() < kMinHumans; ++tries) {
+    TopUpWith([&] {
       const std::vector<int>& route = routes[rng_.Below(routes.size())];
       AddCar(route, s_m.Draw(rng_), speed_mps.Draw(rng_));
-    }
+    });
   }
 
   /// Overrides the role of human `i` (e.g. the head of a column).
@@ -380,11 +387,11 @@ Scenario Intersection(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed
   for (const char* arm : {"e", "w", "n"}) {
     for (int i = 0; i < io.lanes; ++i) far.push_back({b.Lane(fmt::format("{}_in{}", arm, i))});
   }
-  for (int tries = 0; tries < 200 && b.num_humans() < kMinHumans; ++tries) {
+  b.TopUpWith([&] {
     const int in = far[rng.Below(far.size())].front();
     b.AddHuman(route_from(in), 0, b.Length(in) - rng.Uniform(60.0, 140.0), 0.0,
                rng.Uniform(0.7, 1.0) * limit, DrawCar(rng), "vehicle", Role{});
-  }
+  });
   return b.Finish("intersection", params_seed, o.behavior);
 }
 
@@ -523,11 +530,11 @@ Scenario Merge(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed) {
     b.AddStream(left_routes.back(), std::max(0.0, ego_s - 80.0), ego_s + 200.0, DrawInt(rng, 2, 5),
                 Range{12.0, 45.0}, Range{0.8 * limit, 1.0 * limit});
   }
-  for (int tries = 0; tries < 200 && b.num_humans() < kMinHumans; ++tries) {
+  b.TopUpWith([&] {
     const std::vector<int>& route = left_routes[rng.Below(left_routes.size())];
     b.AddHuman(route, 0, rng.Uniform(std::max(5.0, ego_s - 80.0), ego_s + 200.0), 0.0,
                rng.Uniform(0.8, 1.0) * limit, DrawCar(rng), "vehicle", Role{});
-  }
+  });
   return b.Finish("merge", params_seed, o.behavior);
 }
 
