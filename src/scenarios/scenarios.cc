@@ -1,3 +1,10 @@
+// Random draws: one draw per statement or braced list: argument evaluation
+// order is unspecified (as is the order of the operands of `*`, `+`, ...), so
+// `f(rng.Uniform(..), DrawCar(rng))` would build a different scene per
+// compiler and break bit-for-bit replay from the seed. Draw into named locals
+// first; a braced list is evaluated left to right. A draw is anything that
+// advances the Rng (rng.*, Range::Draw, Draw*, RouteFrom, route_from).
+
 #include "scenarios/scenarios.h"
 
 #include <fmt/format.h>
@@ -184,7 +191,9 @@ class SceneBuilder {
   void TopUp(const std::vector<std::vector<int>>& routes, Range s_m, Range speed_mps) {
     TopUpWith([&] {
       const std::vector<int>& route = routes[rng_.Below(routes.size())];
-      AddCar(route, s_m.Draw(rng_), speed_mps.Draw(rng_));
+      const double s = s_m.Draw(rng_);
+      const double speed = speed_mps.Draw(rng_);
+      AddCar(route, s, speed);
     });
   }
 
@@ -245,7 +254,8 @@ RoadMap DrawCarriageway(Rng& rng, int lanes, double speed_limit_mps, double leng
     o.lanes = lanes;
     o.lead_in_m = rng.Uniform(80.0, 200.0);
     o.radius_m = rng.Uniform(150.0, 350.0);
-    o.arc_rad = (rng.Bernoulli(0.5) ? 1.0 : -1.0) * rng.Uniform(0.4, 1.0);
+    const double sign = rng.Bernoulli(0.5) ? 1.0 : -1.0;
+    o.arc_rad = sign * rng.Uniform(0.4, 1.0);
     o.lead_out_m = std::max(60.0, length_m - o.lead_in_m - o.radius_m * std::abs(o.arc_rad));
     o.speed_limit_mps = speed_limit_mps;
     o.prefix = "l";
@@ -285,11 +295,15 @@ Scenario StoppedTruck(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed
   b.AddHuman(routes[e], 0, ego_s + rng.Uniform(60.0, 120.0), 0.0, 0.0, truck, "truck",
              Role{.stopped = true, .may_change_lanes = false});
   // The next lane: the traffic the ego must find a gap in.
-  b.AddStream(routes[e + 1], ego_s - rng.Uniform(40.0, 80.0), ego_s + 220.0, DrawInt(rng, 5, 8),
-              Range{10.0, 40.0}, Range{0.75 * limit, 1.0 * limit});
+  const double next_from = ego_s - rng.Uniform(40.0, 80.0);
+  const int next_count = DrawInt(rng, 5, 8);
+  b.AddStream(routes[e + 1], next_from, ego_s + 220.0, next_count, Range{10.0, 40.0},
+              Range{0.75 * limit, 1.0 * limit});
   // Followers behind the ego.
-  b.AddStream(routes[e], ego_s - rng.Uniform(45.0, 70.0), ego_s - 15.0, DrawInt(rng, 0, 2),
-              Range{10.0, 25.0}, Range{0.8 * b.ego_speed(), 1.0 * b.ego_speed()});
+  const double behind_from = ego_s - rng.Uniform(45.0, 70.0);
+  const int behind_count = DrawInt(rng, 0, 2);
+  b.AddStream(routes[e], behind_from, ego_s - 15.0, behind_count, Range{10.0, 25.0},
+              Range{0.8 * b.ego_speed(), 1.0 * b.ego_speed()});
   if (lanes == 3) {
     const int other = e + 2 < lanes ? e + 2 : e - 1;
     b.AddStream(routes[other], ego_s - 60.0, ego_s + 220.0, DrawInt(rng, 1, 4), Range{20.0, 60.0},
@@ -354,13 +368,16 @@ Scenario Intersection(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed
     const double speed = rng.Uniform(0.7, 1.0) * limit;
     const double arrival_s = ego_arrival_s + rng.Uniform(-1.5, 2.5);
     const double s = b.Length(in) - std::max(6.0, speed * arrival_s);
-    b.AddHuman(route_from(in), 0, s, 0.0, speed, DrawCar(rng), "vehicle", Role{});
+    std::vector<int> route = route_from(in);
+    const BoxSize car = DrawCar(rng);
+    b.AddHuman(std::move(route), 0, s, 0.0, speed, car, "vehicle", Role{});
     double rear = s - 3.0;
     for (int i = 1; i < count && !b.full(); ++i) {
       const BoxSize size = DrawCar(rng);
       const double si = rear - rng.Uniform(10.0, 35.0) - 0.5 * size.length_m;
-      b.AddHuman(route_from(in), 0, si, 0.0, rng.Uniform(0.7, 1.0) * limit, size, "vehicle",
-                 Role{});
+      std::vector<int> route_i = route_from(in);
+      const double speed_i = rng.Uniform(0.7, 1.0) * limit;
+      b.AddHuman(std::move(route_i), 0, si, 0.0, speed_i, size, "vehicle", Role{});
       rear = si - 0.5 * size.length_m;
     }
   };
@@ -369,8 +386,11 @@ Scenario Intersection(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed
   timed_group("n", DrawInt(rng, 1, 3));
   // The ego's own arm: maybe a leader between it and the box, followers.
   if (ego_dist > 35.0 && rng.Bernoulli(0.5)) {
-    b.AddHuman(route_from(ego_in), 0, b.Length(ego_in) - rng.Uniform(5.0, ego_dist - 20.0), 0.0,
-               rng.Uniform(0.5, 0.9) * ego_speed, DrawCar(rng), "vehicle", Role{});
+    std::vector<int> route = route_from(ego_in);
+    const double s = b.Length(ego_in) - rng.Uniform(5.0, ego_dist - 20.0);
+    const double speed = rng.Uniform(0.5, 0.9) * ego_speed;
+    const BoxSize car = DrawCar(rng);
+    b.AddHuman(std::move(route), 0, s, 0.0, speed, car, "vehicle", Role{});
   }
   const double ego_s = b.ego_s();
   const int followers = DrawInt(rng, 0, 2);
@@ -378,8 +398,9 @@ Scenario Intersection(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed
   for (int i = 0; i < followers; ++i) {
     const BoxSize size = DrawCar(rng);
     const double s = rear - rng.Uniform(12.0, 30.0) - 0.5 * size.length_m;
-    b.AddHuman(route_from(ego_in), 0, s, 0.0, rng.Uniform(0.8, 1.0) * ego_speed, size, "vehicle",
-               Role{});
+    std::vector<int> route = route_from(ego_in);
+    const double speed = rng.Uniform(0.8, 1.0) * ego_speed;
+    b.AddHuman(std::move(route), 0, s, 0.0, speed, size, "vehicle", Role{});
     rear = s - 0.5 * size.length_m;
   }
   // Background far up the other arms.
@@ -389,8 +410,11 @@ Scenario Intersection(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed
   }
   b.TopUpWith([&] {
     const int in = far[rng.Below(far.size())].front();
-    b.AddHuman(route_from(in), 0, b.Length(in) - rng.Uniform(60.0, 140.0), 0.0,
-               rng.Uniform(0.7, 1.0) * limit, DrawCar(rng), "vehicle", Role{});
+    std::vector<int> route = route_from(in);
+    const double s = b.Length(in) - rng.Uniform(60.0, 140.0);
+    const double speed = rng.Uniform(0.7, 1.0) * limit;
+    const BoxSize car = DrawCar(rng);
+    b.AddHuman(std::move(route), 0, s, 0.0, speed, car, "vehicle", Role{});
   });
   return b.Finish("intersection", params_seed, o.behavior);
 }
@@ -418,14 +442,18 @@ Scenario ParkedCars(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed) 
                Role{.stopped = true, .may_change_lanes = false});
     rear = s + 0.5 * size.length_m + rng.Uniform(6.0, 40.0);
   }
-  b.AddStream(routes[1], ego_s - rng.Uniform(40.0, 70.0), ego_s + 200.0, DrawInt(rng, 2, 5),
-              Range{12.0, 45.0}, Range{0.7 * limit, 1.0 * limit});
+  const double beside_from = ego_s - rng.Uniform(40.0, 70.0);
+  const int beside_count = DrawInt(rng, 2, 5);
+  b.AddStream(routes[1], beside_from, ego_s + 200.0, beside_count, Range{12.0, 45.0},
+              Range{0.7 * limit, 1.0 * limit});
   if (lanes == 3) {
     b.AddStream(routes[2], ego_s - 60.0, ego_s + 200.0, DrawInt(rng, 1, 3), Range{15.0, 60.0},
                 Range{0.7 * limit, 1.0 * limit});
   }
-  b.AddStream(routes[e], ego_s - rng.Uniform(40.0, 60.0), ego_s - 15.0, DrawInt(rng, 0, 1),
-              Range{5.0, 15.0}, Range{0.8 * b.ego_speed(), 1.0 * b.ego_speed()});
+  const double behind_from = ego_s - rng.Uniform(40.0, 60.0);
+  const int behind_count = DrawInt(rng, 0, 1);
+  b.AddStream(routes[e], behind_from, ego_s - 15.0, behind_count, Range{5.0, 15.0},
+              Range{0.8 * b.ego_speed(), 1.0 * b.ego_speed()});
   b.TopUp({routes[1]}, Range{ego_s - 80.0, ego_s + 200.0}, Range{0.7 * limit, limit});
   return b.Finish("parked_cars", params_seed, o.behavior);
 }
@@ -444,11 +472,14 @@ Scenario LaneChanges(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed)
   if (rng.Bernoulli(0.5)) {
     const int from = rng.Bernoulli(0.5) ? 0 : 2;
     const double offset = (from == 0 ? -1.0 : 1.0) * b.net().width_m(routes[1].front());
-    b.AddHuman(routes[1], 0, ego_s + rng.Uniform(18.0, 35.0), offset,
-               rng.Uniform(0.8, 1.0) * ego_speed, DrawCar(rng), "vehicle", Role{},
-               /*changing_lane=*/true);
+    const double s = ego_s + rng.Uniform(18.0, 35.0);
+    const double speed = rng.Uniform(0.8, 1.0) * ego_speed;
+    const BoxSize car = DrawCar(rng);
+    b.AddHuman(routes[1], 0, s, offset, speed, car, "vehicle", Role{}, /*changing_lane=*/true);
   }
-  b.AddCar(routes[1], ego_s + rng.Uniform(70.0, 110.0), rng.Uniform(0.85, 1.0) * limit);
+  const double lead_s = ego_s + rng.Uniform(70.0, 110.0);
+  const double lead_speed = rng.Uniform(0.85, 1.0) * limit;
+  b.AddCar(routes[1], lead_s, lead_speed);
   for (int lane : {0, 2}) {
     const bool truck = rng.Bernoulli(0.5);
     const BoxSize size = truck ? DrawTruck(rng, 8.0, 12.0) : DrawCar(rng);
@@ -474,7 +505,9 @@ Scenario LaneChanges(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed)
   }
   for (int lane : {0, 1, 2}) {
     if (rng.Bernoulli(0.5)) {
-      b.AddCar(routes[lane], ego_s - rng.Uniform(15.0, 60.0), rng.Uniform(0.8, 1.0) * ego_speed);
+      const double s = ego_s - rng.Uniform(15.0, 60.0);
+      const double speed = rng.Uniform(0.8, 1.0) * ego_speed;
+      b.AddCar(routes[lane], s, speed);
     }
   }
   b.TopUp({routes[0], routes[2]}, Range{ego_s - 80.0, ego_s - 15.0},
@@ -510,20 +543,28 @@ Scenario Merge(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed) {
   const int on_ramp = DrawInt(rng, 2, 4);
   for (int i = 0; i < on_ramp && s > 3.0; ++i) {
     const BoxSize car = DrawCar(rng);
-    b.AddHuman(b.RouteFrom(ramp), 0, s, 0.0, rng.Uniform(0.9, 1.0) * ramp_speed, car, "vehicle",
-               Role{});
+    std::vector<int> route = b.RouteFrom(ramp);
+    const double speed = rng.Uniform(0.9, 1.0) * ramp_speed;
+    b.AddHuman(std::move(route), 0, s, 0.0, speed, car, "vehicle", Role{});
     s -= car.length_m + rng.Uniform(8.0, 25.0);
   }
   if (rng.Bernoulli(0.5)) {  // one already on the acceleration lane
-    b.AddHuman(b.RouteFrom(accel), 0, rng.Uniform(5.0, 0.5 * b.Length(accel)), 0.0,
-               rng.Uniform(0.7, 0.9) * limit, DrawCar(rng), "vehicle", Role{});
+    std::vector<int> route = b.RouteFrom(accel);
+    const double accel_s = rng.Uniform(5.0, 0.5 * b.Length(accel));
+    const double speed = rng.Uniform(0.7, 0.9) * limit;
+    const BoxSize car = DrawCar(rng);
+    b.AddHuman(std::move(route), 0, accel_s, 0.0, speed, car, "vehicle", Role{});
   }
   // Main road: ahead of and behind the ego, and the lanes to the left.
   const std::vector<int> main_route = b.RouteFrom(m0);
-  b.AddStream(main_route, ego_s + rng.Uniform(15.0, 45.0), b.Length(m0) - 5.0, DrawInt(rng, 1, 3),
-              Range{15.0, 50.0}, Range{0.8 * limit, 1.0 * limit});
-  b.AddStream(main_route, ego_s - rng.Uniform(50.0, 80.0), ego_s - 15.0, DrawInt(rng, 0, 2),
-              Range{10.0, 30.0}, Range{0.9 * ego_speed, 1.0 * ego_speed});
+  const double ahead_from = ego_s + rng.Uniform(15.0, 45.0);
+  const int ahead_count = DrawInt(rng, 1, 3);
+  b.AddStream(main_route, ahead_from, b.Length(m0) - 5.0, ahead_count, Range{15.0, 50.0},
+              Range{0.8 * limit, 1.0 * limit});
+  const double behind_from = ego_s - rng.Uniform(50.0, 80.0);
+  const int behind_count = DrawInt(rng, 0, 2);
+  b.AddStream(main_route, behind_from, ego_s - 15.0, behind_count, Range{10.0, 30.0},
+              Range{0.9 * ego_speed, 1.0 * ego_speed});
   std::vector<std::vector<int>> left_routes;
   for (int lane = 1; lane < mo.main_lanes; ++lane) {
     left_routes.push_back(b.RouteFrom(b.Lane(fmt::format("m{}", lane))));
@@ -532,8 +573,10 @@ Scenario Merge(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed) {
   }
   b.TopUpWith([&] {
     const std::vector<int>& route = left_routes[rng.Below(left_routes.size())];
-    b.AddHuman(route, 0, rng.Uniform(std::max(5.0, ego_s - 80.0), ego_s + 200.0), 0.0,
-               rng.Uniform(0.8, 1.0) * limit, DrawCar(rng), "vehicle", Role{});
+    const double s_i = rng.Uniform(std::max(5.0, ego_s - 80.0), ego_s + 200.0);
+    const double speed = rng.Uniform(0.8, 1.0) * limit;
+    const BoxSize car = DrawCar(rng);
+    b.AddHuman(route, 0, s_i, 0.0, speed, car, "vehicle", Role{});
   });
   return b.Finish("merge", params_seed, o.behavior);
 }
@@ -576,16 +619,22 @@ Scenario StopAndGo(Rng& rng, const SuiteOptions& o, std::uint64_t params_seed) {
       b.SetRole(head, Role{.desired_speed_mps = rng.Uniform(3.0, 6.0), .may_change_lanes = false});
     }
   };
-  column(routes[e], ego_s + rng.Uniform(0.0, 20.0), DrawInt(rng, 8, 10));
+  const double ahead_from = ego_s + rng.Uniform(0.0, 20.0);
+  const int ahead_count = DrawInt(rng, 8, 10);
+  column(routes[e], ahead_from, ahead_count);
   const int side = e + 1 < lanes ? e + 1 : e - 1;
-  column(routes[side], ego_s - rng.Uniform(20.0, 40.0), DrawInt(rng, 5, 7));
+  const double side_from = ego_s - rng.Uniform(20.0, 40.0);
+  const int side_count = DrawInt(rng, 5, 7);
+  column(routes[side], side_from, side_count);
   if (lanes == 3) {
     const int third = 3 - e - side;
     b.AddStream(routes[third], ego_s - 40.0, ego_s + 150.0, DrawInt(rng, 0, 2), Range{15.0, 40.0},
                 Range{3.0, 8.0});
   }
-  b.AddStream(routes[e], ego_s - rng.Uniform(30.0, 45.0), ego_s - 10.0, DrawInt(rng, 0, 1),
-              Range{5.0, 10.0}, Range{0.8 * b.ego_speed(), b.ego_speed()});
+  const double behind_from = ego_s - rng.Uniform(30.0, 45.0);
+  const int behind_count = DrawInt(rng, 0, 1);
+  b.AddStream(routes[e], behind_from, ego_s - 10.0, behind_count, Range{5.0, 10.0},
+              Range{0.8 * b.ego_speed(), b.ego_speed()});
   b.TopUp(routes, Range{ego_s - 60.0, ego_s - 10.0}, Range{3.0, 6.0});
   return b.Finish("stop_and_go", params_seed, o.behavior);
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -314,6 +315,57 @@ TEST(ScenarioTemplatesTest, StoppedTruckAheadInTheEgoLaneWithTrafficNextToIt) {
     for (const Vehicle& v : s.humans) beside += v.lane() == next_lane && v.speed_mps > 5.0;
     EXPECT_GE(beside, 3);
   }
+}
+
+// The layout stream of stopped_truck replayed by hand, draw by draw in the
+// order the template writes them, up to the first car of the next-lane
+// stream. Pins the draw order: C++ leaves the order of function arguments
+// unspecified, so a call drawing twice in its argument list (GCC evaluates
+// them right to left, Clang left to right) fails here on some compiler.
+TEST(ScenarioTemplatesTest, StoppedTruckDrawsInTheOrderWritten) {
+  int first_cars_checked = 0;
+  for (int i = 0; i < kScenesPerTemplate; ++i) {
+    const Scenario s = MakeScenario(OneTemplate("stopped_truck"), i);
+    SCOPED_TRACE(s.id);
+    Rng rng(DeriveSeed(s.seed, 1));  // the layout stream (kLayoutStream)
+    const int lanes = rng.Bernoulli(0.6) ? 3 : 2;
+    const double limit = std::array{13.9, 16.7, 20.0}[rng.Below(3)];
+    const double ego_s = rng.Uniform(40.0, 70.0);
+    if (rng.Bernoulli(0.3)) {  // curved: lead-in, radius, sign, arc
+      for (int k = 0; k < 4; ++k) rng.Uniform();
+    }
+    const int e = static_cast<int>(rng.Below(static_cast<std::uint64_t>(lanes - 1)));
+    const double ego_speed = rng.Uniform(0.6, 0.9) * limit;
+    const double truck_length = rng.Uniform(10.0, 12.0);
+    const double truck_s = ego_s + rng.Uniform(60.0, 120.0);
+    const double stream_from = ego_s - rng.Uniform(40.0, 80.0);
+    rng.Below(4);  // the stream's count, 5..8
+    const bool van = rng.Bernoulli(0.1);
+    const double car_length = van ? rng.Uniform(5.2, 5.9) : rng.Uniform(4.1, 4.9);
+    const double car_width = van ? rng.Uniform(2.0, 2.1) : rng.Uniform(1.75, 1.95);
+    const double car_s = stream_from + rng.Uniform(10.0, 40.0) + 0.5 * car_length;
+    const double car_speed = rng.Uniform(0.75 * limit, 1.0 * limit);
+
+    const LaneNetwork net(s.map);
+    EXPECT_EQ(s.ego_route.front(), net.Find(fmt::format("l{}", e)));
+    EXPECT_DOUBLE_EQ(s.ego_speed_limit_mps, limit);
+    EXPECT_DOUBLE_EQ(s.ego_start.speed_mps, ego_speed);
+    ASSERT_GE(s.humans.size(), 2u);
+    const Vehicle& truck = s.humans[0];
+    EXPECT_EQ(truck.type, "truck");
+    EXPECT_DOUBLE_EQ(truck.size.length_m, truck_length);
+    EXPECT_DOUBLE_EQ(truck.s_m, truck_s);
+    // The first stream car is placed unless it falls off the lane's start.
+    if (car_s < 0.5 * car_length) continue;
+    const Vehicle& car = s.humans[1];
+    EXPECT_EQ(car.lane(), net.Find(fmt::format("l{}", e + 1)));
+    EXPECT_DOUBLE_EQ(car.size.length_m, car_length);
+    EXPECT_DOUBLE_EQ(car.size.width_m, car_width);
+    EXPECT_DOUBLE_EQ(car.s_m, car_s);
+    EXPECT_DOUBLE_EQ(car.speed_mps, car_speed);
+    ++first_cars_checked;
+  }
+  EXPECT_GE(first_cars_checked, 4);
 }
 
 TEST(ScenarioTemplatesTest, IntersectionHasCrossingTrafficTimedToTheEgo) {
