@@ -1,4 +1,8 @@
-# Module generative: being built (see its headers).
-add_library(hindsight_generative INTERFACE)
-add_library(hindsight::generative ALIAS hindsight_generative)
-target_include_directories(hindsight_generative INTERFACE ${PROJECT_SOURCE_DIR}/src)
+# Generative planners' likelihoods (DESIGN §1, §3, §4): the joint-sampler
+# contract, per-step product-kernel KDE with exact box probabilities and the
+# Bayes conditional, generalized regret. Plain C++: learned samplers (VQ-VAE,
+# CVAE, LibTorch) implement JointSampler in their own module.
+hindsight_module(NAME generative
+  SOURCES sampler.cc kde.cc generalized_regret.cc
+  DEPS hindsight::core hindsight::metrics
+  TESTS test/sampler_test.cc test/kde_test.cc test/generalized_regret_test.cc)
