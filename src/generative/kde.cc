@@ -226,7 +226,7 @@ double StepKde::BoxProbability(std::span<const double> query,
 }
 
 HumanConditional StepKde::ConditionOnHuman(std::span<const double> human_query,
-                                           std::span<const double> human_half_widths) const {
+                                           std::span<const double> human_half_widths) const& {
   const int dr = num_robot_dims_;
   CheckQuery("human_query", dr, dims(), human_query);
   CheckHalfWidths("human_half_widths", dr, dims(), human_half_widths);

@@ -136,7 +136,10 @@ class StepKde {
   /// queries in O(S · D_R) each. It refers to this StepKde, which must outlive
   /// it. Throws InvalidInput on a wrong size or a bad value.
   HumanConditional ConditionOnHuman(std::span<const double> human_query,
-                                    std::span<const double> human_half_widths) const;
+                                    std::span<const double> human_half_widths) const&;
+  /// Not on a temporary StepKde: the result would dangle.
+  HumanConditional ConditionOnHuman(std::span<const double>,
+                                    std::span<const double>) const&& = delete;
 
  private:
   friend class HumanConditional;
