@@ -1,4 +1,11 @@
-# Module socialnav: being built (see its headers).
-add_library(hindsight_socialnav INTERFACE)
-add_library(hindsight::socialnav ALIAS hindsight_socialnav)
-target_include_directories(hindsight_socialnav INTERFACE ${PROJECT_SOURCE_DIR}/src)
+# Social navigation (DESIGN §3): the social-navigation world (Dubins robot,
+# single-integrator pedestrian, two robot goals, three human goals, the
+# behaviour cue), its rule-based generator, the perception-failure world and
+# its demonstrator; both generators are JointSamplers of generative/; real
+# tracks (tracks/) placed into the scene.
+hindsight_module(NAME socialnav
+  SOURCES kinematics.cc world.cc rule_based.cc perception.cc real_tracks.cc
+  DEPS hindsight::generative hindsight::tracks hindsight::dynamics hindsight::core
+  TESTS test/kinematics_test.cc test/world_test.cc test/rule_based_test.cc
+        test/perception_test.cc test/regret_on_generators_test.cc
+        test/real_tracks_test.cc)

@@ -1,0 +1,87 @@
+// Generalized regret (generative/) run on the rule-based generators themselves
+// ("the planner = the data-generating process"): the paper's qualitative
+// social-navigation cases and DESIGN §3's four perception deployments, before
+// any learned model exists.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "generative/generalized_regret.h"
+#include "socialnav/perception.h"
+#include "socialnav/rule_based.h"
+
+namespace hindsight::socialnav {
+namespace {
+
+ActionTrajectory OneDim(const std::vector<double>& headings_rad) {
+  ActionTrajectory t;
+  t.horizon = static_cast<int>(headings_rad.size());
+  t.dims = 1;
+  t.values = headings_rad;
+  return t;
+}
+
+// Average generalized regret (250 samples, box ±0.1 rad, Scott bandwidths) of
+// the robot executing its nominal trajectory to `executed_goal` in context
+// (δ, g^R = 0) while the pedestrian walks its nominal path to `human`; the
+// candidates are the planner's own samples.
+double SocialNavRegret(double behaviour_cue, int executed_goal, HumanGoal human) {
+  const SocialNavRuleSampler sampler;
+  const SocialNavWorld& world = sampler.generator().world();
+  Rng rng(0);
+  const JointActionSamples samples =
+      sampler.Sample(SocialNavRuleSampler::ToSamplerContext({behaviour_cue, 0}), 250, rng);
+  return ComputeGeneralizedRegret(samples, RobotTrajectories(samples),
+                                  OneDim(world.NominalRobotHeadings(executed_goal)),
+                                  OneDim(world.NominalHumanHeadings(human)))
+      .avg;
+}
+
+TEST(RegretOnGeneratorsTest, MispredictionIntoCloseProximityScoresHighest) {
+  const SocialNavWorld world;
+  // Correct prediction: cue straight, the pedestrian walks straight, the robot
+  // keeps goal 0.
+  const double nominal = SocialNavRegret(0.5, 0, HumanGoal::kStraight);
+  // A misprediction that does not matter: the cue says left, the pedestrian
+  // walks straight; goal 0 was right either way.
+  const double harmless = SocialNavRegret(0.15, 0, HumanGoal::kStraight);
+  // A misprediction that leads to close proximity: the cue says straight, the
+  // pedestrian turns right into the robot's path to goal 0.
+  const double harmful = SocialNavRegret(0.5, 0, HumanGoal::kRight);
+  ASSERT_TRUE(world.CloseProximity(world.NominalRobotHeadings(0),
+                                   world.NominalHumanHeadings(HumanGoal::kRight)));
+  EXPECT_LT(nominal, 0.05);
+  EXPECT_LT(harmless, 0.05);
+  EXPECT_GT(harmful, 0.25);
+  // Measured (seed 0): 0.000, 0.024, 0.411; the paper's VQ-VAE: 0.078, 0.053, 0.307.
+  // Taking the backup in that case is what the planner would do in hindsight.
+  EXPECT_LT(SocialNavRegret(0.5, 1, HumanGoal::kRight), 0.05);
+}
+
+TEST(RegretOnGeneratorsTest, PerceptionRegretIsLowWhenTheSensorIsRightAndHighWhenWrong) {
+  // DESIGN §3: 500 samples under the sensor's reading give the executed
+  // trajectory (their mean), 500 under the truth the likelihood and the
+  // candidates.
+  const PerceptionRuleSampler sampler;
+  ActionTrajectory no_human;
+  no_human.horizon = sampler.horizon();
+  no_human.dims = 0;
+  for (const PerceptionCondition& c : AllPerceptionConditions()) {
+    Rng rng(0);
+    const JointActionSamples reading =
+        sampler.Sample(PerceptionRuleSampler::ToSamplerContext(c.SensorReading()), 500, rng);
+    const JointActionSamples truth =
+        sampler.Sample(PerceptionRuleSampler::ToSamplerContext(c.TrueReading()), 500, rng);
+    const double avg = ComputeGeneralizedRegret(truth, RobotTrajectories(truth),
+                                                MeanRobotTrajectory(reading), no_human)
+                           .avg;
+    if (c.sensor_correct) {
+      EXPECT_LT(avg, 0.05) << c.Name();
+    } else {
+      EXPECT_GT(avg, 0.5) << c.Name();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hindsight::socialnav
