@@ -29,7 +29,7 @@ void BM_SimulateScene(benchmark::State& state, const std::string& predictor_spec
     benchmark::DoNotOptimize(r.log.replans.data());
     scene_s += scenario.duration_s;
     planner_s += r.planner_seconds;
-    replans += r.replans;
+    replans += r.planner_calls;
   }
   state.SetLabel(scenario.template_name);
   state.counters["scene_s_per_wall_s"] = benchmark::Counter(scene_s, benchmark::Counter::kIsRate);

@@ -6,7 +6,7 @@
 #   bench/sim_throughput.sh [workdir]      (default /tmp/hindsight-sim-bench)
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-hs="$repo/build/default/bin/hindsight"
+hs="${HS:-$repo/build/default/bin/hindsight}"  # HS=path/to/hindsight to time another build
 [[ -x "$hs" ]] || "$repo/scripts/setup.sh" default
 work="${1:-/tmp/hindsight-sim-bench}"
 mkdir -p "$work"

@@ -245,6 +245,7 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
 
       const auto t0 = std::chrono::steady_clock::now();
       PlanResult plan = planner.Plan(problem, predictor);
+      ++result.planner_calls;
       result.planner_seconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (in_scene && plan.status != PlanResult::Status::kOk) result.measures.AddFallback();

@@ -84,8 +84,9 @@ class ClosedLoopMeasures {
 struct SimulationResult {
   Deployment log;  ///< valid hindsight.deployment/1, closed_loop and provenance filled
   ClosedLoopMeasures measures;
-  int replans = 0;
-  double planner_seconds = 0.0;  ///< wall time inside TreePlanner::Plan (incl. prediction)
+  int replans = 0;               ///< logged replans (over the scene's duration)
+  int planner_calls = 0;         ///< every replan, the unlogged tail's included
+  double planner_seconds = 0.0;  ///< wall time of all planner_calls (incl. prediction)
 };
 
 /// Runs `scenario` in closed loop with the tree planner and `predictor`.
