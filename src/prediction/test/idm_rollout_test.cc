@@ -233,6 +233,37 @@ TEST(IdmRolloutPredictorTest, StationaryBehindAMovingLeaderIsQueuedNotParked) {
   EXPECT_GT(FinalX(q, 0, 0, 0), 303.0);
 }
 
+TEST(IdmRolloutPredictorTest, StationaryCarNearAGiveWayLineWaitsItIsNotParked) {
+  // "in" (0..100 m) flows into "out" (100..600 m). A car standing 10 m before
+  // the end of "in" is waiting at the line: predicted to drive off the free
+  // road. One standing 50 m before it, with nobody ahead, looks parked.
+  RoadMap map;
+  map.lanes.push_back(
+      Lane{"in", {{0, 0}, {100, 0}}, 3.6, std::nullopt, std::nullopt, {"out"}, kLimit});
+  map.lanes.push_back(
+      Lane{"out", {{100, 0}, {600, 0}}, 3.6, std::nullopt, std::nullopt, {}, kLimit});
+  const LaneNetwork lanes(map);
+  SceneSnapshot scene;
+  scene.dt_s = 0.1;
+  scene.step = 20;
+  scene.lanes = &lanes;
+  scene.ego = Driving("ego", 5, 0, 0.0);
+  const auto final_x = [&](double x_m, double zone_m) {
+    scene.humans = {Driving("h", x_m, 0, 0.0)};
+    IdmRolloutOptions options;
+    options.stationary_waiting_zone_m = zone_m;
+    const Prediction p = IdmRolloutPredictor(options).Predict(
+        scene, ConstantAccelerationPlans(scene.ego.history.back(), {0.0}, 30));
+    return FinalX(p, 0, 0, 0);
+  };
+  EXPECT_GT(final_x(90.0, 15.0), 92.0);  // waiting: released
+  EXPECT_EQ(final_x(50.0, 15.0), 50.0);  // parked: held
+  EXPECT_EQ(final_x(90.0, 0.0), 90.0);   // no waiting zone: held as well
+  IdmRolloutOptions bad;
+  bad.stationary_waiting_zone_m = -1.0;
+  EXPECT_THAT(bad.Validate(), HasSubstr("stationary_waiting_zone_m"));
+}
+
 TEST(IdmRolloutPredictorTest, NominalModeIsTheClosedLoopTrafficStep) {
   // The rollout's convention: step h sees the ego where it is at
   // scene.step + h (history.back(), then plan rows 0 .. H − 2), as the
