@@ -95,7 +95,106 @@ AgentTrack Track(int agent, const std::string& id, const std::string& type, cons
   return t;
 }
 
+// The log's record of one replan: the candidate set, the executed leaf, the
+// predictions of its branch and its predicted rewards.
+Replan LoggedReplan(const PlanResult& plan, const SceneSnapshot& snapshot, int step,
+                    int predicted_reward_samples) {
+  Replan r;
+  r.step = step;
+  r.num_candidates = plan.num_candidates;
+  r.horizon = plan.horizon;
+  r.executed = plan.executed;
+  r.candidates = plan.candidates;
+  const Prediction& pred = plan.prediction;
+  if (pred.num_humans > 0) {
+    const int b = plan.executed_branch;
+    for (int a = 0; a < pred.num_humans; ++a) {
+      HumanPrediction& hp = r.predictions.emplace_back();
+      hp.agent = snapshot.humans[a].agent;
+      hp.num_modes = pred.num_modes;
+      hp.horizon = pred.horizon;
+      for (int k = 0; k < pred.num_modes; ++k) {
+        hp.probs.push_back(pred.prob(b, a, k));
+        for (int h = 0; h < pred.horizon; ++h) hp.modes.push_back(pred.at(b, a, k, h));
+      }
+    }
+    r.predicted_rewards = EquallyWeightedSamples(
+        plan.executed_mode_rewards, plan.executed_mode_probs, predicted_reward_samples);
+  }
+  return r;
+}
+
 }  // namespace
+
+double OrnsteinUhlenbeckStep(double value, double theta_per_s, double sigma_per_sqrt_s, double dt_s,
+                             double standard_normal) {
+  if (!(theta_per_s >= 0.0 && std::isfinite(theta_per_s) && sigma_per_sqrt_s >= 0.0 &&
+        std::isfinite(sigma_per_sqrt_s) && dt_s >= 0.0 && std::isfinite(dt_s)))
+    ThrowInvalid(
+        "OrnsteinUhlenbeckStep: theta_per_s = {}, sigma_per_sqrt_s = {}, dt_s = {}: each must be "
+        "finite and >= 0",
+        theta_per_s, sigma_per_sqrt_s, dt_s);
+  if (theta_per_s == 0.0) return value + sigma_per_sqrt_s * std::sqrt(dt_s) * standard_normal;
+  // (1 − e^{−2θdt}) / (2θ) through expm1: exact to rounding also for θ·dt ≪ 1.
+  const double variance_factor = -std::expm1(-2.0 * theta_per_s * dt_s) / (2.0 * theta_per_s);
+  return value * std::exp(-theta_per_s * dt_s) +
+         sigma_per_sqrt_s * std::sqrt(variance_factor) * standard_normal;
+}
+
+std::string EgoNoiseOptions::Validate() const {
+  auto non_negative = [](const char* name, double v) -> std::string {
+    if (v >= 0.0 && std::isfinite(v)) return "";
+    return fmt::format("{} = {}: must be finite and >= 0", name, v);
+  };
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"scale", scale},
+        {"lateral_theta_per_s", lateral_theta_per_s},
+        {"lateral_sigma_mps_per_sqrt_s", lateral_sigma_mps_per_sqrt_s},
+        {"longitudinal_theta_per_s", longitudinal_theta_per_s},
+        {"longitudinal_sigma_mps_per_sqrt_s", longitudinal_sigma_mps_per_sqrt_s}})
+    if (std::string e = non_negative(name, value); !e.empty()) return e;
+  if (!(fade_speed_mps > 0.0 && std::isfinite(fade_speed_mps)))
+    return fmt::format("fade_speed_mps = {}: must be finite and > 0", fade_speed_mps);
+  return "";
+}
+
+EgoNoise::EgoNoise(const EgoNoiseOptions& options, std::uint64_t seed)
+    : options_(options), rng_(seed) {
+  if (std::string e = options_.Validate(); !e.empty()) ThrowInvalid("ego noise options: {}", e);
+}
+
+void EgoNoise::Replan() {
+  x_m_ = 0.0;
+  y_m_ = 0.0;
+  u_lon_ref_ = u_lon_;
+  v_lat_ref_ = v_lat_;
+}
+
+State EgoNoise::Apply(const State& planned, double dt_s) {
+  if (!options_.enabled()) return planned;
+  const double xi_lon = rng_.Normal();
+  const double xi_lat = rng_.Normal();
+  u_lon_ = OrnsteinUhlenbeckStep(u_lon_, options_.longitudinal_theta_per_s,
+                                 options_.scale * options_.longitudinal_sigma_mps_per_sqrt_s, dt_s,
+                                 xi_lon);
+  v_lat_ =
+      OrnsteinUhlenbeckStep(v_lat_, options_.lateral_theta_per_s,
+                            options_.scale * options_.lateral_sigma_mps_per_sqrt_s, dt_s, xi_lat);
+  auto fade = [&](double speed_mps) { return std::min(1.0, speed_mps / options_.fade_speed_mps); };
+  const double v = std::max(0.0, planned.speed_mps);
+  const double along = std::max(0.0, v + fade(v) * (u_lon_ - u_lon_ref_));  // along the plan
+  const double across = fade(along) * (v_lat_ - v_lat_ref_);                // to its left
+  x_m_ += dt_s * (along - v);
+  y_m_ += dt_s * across;
+  const double c = std::cos(planned.heading_rad), s = std::sin(planned.heading_rad);
+  State out;
+  out.x_m = planned.x_m + x_m_ * c - y_m_ * s;
+  out.y_m = planned.y_m + x_m_ * s + y_m_ * c;
+  // The velocity (along, across) in the plan's frame, as heading and speed.
+  out.heading_rad = planned.heading_rad + std::atan2(across, along);  // offset in [−π/2, π/2]
+  out.speed_mps = std::hypot(along, across);
+  return out;
+}
 
 std::string SimulationOptions::Validate() const {
   if (!(replan_period_s > 0.0 && replan_period_s <= 3600.0))
@@ -106,6 +205,7 @@ std::string SimulationOptions::Validate() const {
     return fmt::format("predicted_reward_samples = {}: must be >= 1", predicted_reward_samples);
   if (std::string e = planner.Validate(); !e.empty()) return "planner." + e;
   if (std::string e = traffic.Validate(); !e.empty()) return "traffic." + e;
+  if (std::string e = ego_noise.Validate(); !e.empty()) return "ego_noise." + e;
   return "";
 }
 
@@ -219,9 +319,11 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
   };
 
   State ego = scenario.ego_start;
+  State nominal = ego;  // where the plan puts the ego (= ego without noise)
   record(ego);
   std::vector<State> plan_rows;  // the executed candidate, consumed row by row
   std::size_t plan_next = 0;
+  EgoNoise noise(options.ego_noise, DeriveSeed(scenario.seed, kEgoNoiseStream));
 
   for (int step = 0; step < total_steps; ++step) {
     const bool in_scene = step < num_steps;
@@ -250,44 +352,25 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (in_scene && plan.status != PlanResult::Status::kOk) result.measures.AddFallback();
 
-      Replan r;
-      r.step = step;
-      r.num_candidates = plan.num_candidates;
-      r.horizon = plan.horizon;
-      r.executed = plan.executed;
-      r.candidates = plan.candidates;
-      const Prediction& pred = plan.prediction;
-      if (pred.num_humans > 0) {
-        const int b = plan.executed_branch;
-        for (int a = 0; a < pred.num_humans; ++a) {
-          HumanPrediction& hp = r.predictions.emplace_back();
-          hp.agent = snapshot.humans[a].agent;
-          hp.num_modes = pred.num_modes;
-          hp.horizon = pred.horizon;
-          for (int k = 0; k < pred.num_modes; ++k) {
-            hp.probs.push_back(pred.prob(b, a, k));
-            for (int h = 0; h < pred.horizon; ++h) hp.modes.push_back(pred.at(b, a, k, h));
-          }
-        }
-        r.predicted_rewards = EquallyWeightedSamples(
-            plan.executed_mode_rewards, plan.executed_mode_probs, options.predicted_reward_samples);
-      }
-      if (in_scene) {
-        log.replans.push_back(std::move(r));
+      if (in_scene && options.log_replans) {
+        log.replans.push_back(LoggedReplan(plan, snapshot, step, options.predicted_reward_samples));
         ++result.replans;
       }
       plan_rows.assign(
           plan.candidates.begin() + static_cast<std::ptrdiff_t>(plan.executed) * plan.horizon,
           plan.candidates.begin() + static_cast<std::ptrdiff_t>(plan.executed + 1) * plan.horizon);
       plan_next = 0;
+      noise.Replan();
     }
-    // Humans react to the ego where it is now; then the ego moves along its plan.
+    // Humans react to the ego where it is now; then the ego moves along its
+    // plan (perturbed when ego noise is on).
     traffic.Step(EgoView{ego, scenario.ego_size, true}, dt, (step + 1) * dt);
     if (plan_next < plan_rows.size()) {
-      ego = plan_rows[plan_next++];
+      nominal = plan_rows[plan_next++];
     } else {  // the plan ran out (replan period > horizon): hold speed and heading
-      ego = StepUnicycle(ego, UnicycleControl{}, dt, options.planner.limits);
+      nominal = StepUnicycle(nominal, UnicycleControl{}, dt, options.planner.limits);
     }
+    ego = noise.Apply(nominal, dt);
     const std::vector<State> poses = record(ego);
     if (in_scene)
       result.measures.AddFrame(ego, scenario.ego_size, poses, human_sizes, network.locator());
@@ -307,6 +390,21 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
                               options.planner.stage_duration_s, options.planner.max_children,
                               options.replan_period_s)},
   };
+  // Only when departing from the defaults, so that a default run's log is
+  // what it was before these options existed.
+  if (options.ego_noise.enabled()) {
+    const EgoNoiseOptions& n = options.ego_noise;
+    log.provenance.emplace_back("ego_noise", fmt::format("{}", n.scale));
+    log.provenance.emplace_back(
+        "ego_noise_model",
+        fmt::format("OU on the executed plan: lateral velocity theta {} 1/s sigma {} m/s/sqrt(s), "
+                    "speed offset theta {} 1/s sigma {} m/s/sqrt(s), both x scale, faded below "
+                    "{} m/s",
+                    n.lateral_theta_per_s, n.lateral_sigma_mps_per_sqrt_s,
+                    n.longitudinal_theta_per_s, n.longitudinal_sigma_mps_per_sqrt_s,
+                    n.fade_speed_mps));
+  }
+  if (!options.log_replans) log.provenance.emplace_back("replans", "not logged");
   ValidateDeployment(log, scenario.id);
   return result;
 }

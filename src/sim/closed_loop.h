@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/random.h"
 #include "log/deployment.h"
 #include "planning/tree_planner.h"
 #include "prediction/predictor.h"
@@ -18,6 +19,87 @@
 
 namespace hindsight {
 
+/// One step of the Ornstein–Uhlenbeck process dX = −θ·X dt + σ dW, in its
+/// exact discretisation over `dt_s`:
+///   X(t + dt) = X(t)·e^{−θ·dt} + σ·sqrt((1 − e^{−2θ·dt}) / (2θ))·ξ,  ξ ~ N(0, 1)
+/// (θ = 0 is Brownian motion: X + σ·sqrt(dt)·ξ). The stationary law is
+/// N(0, σ²/(2θ)) whatever dt_s. `standard_normal` is the draw ξ, so the step is
+/// a pure function. Preconditions (checked): θ >= 0, σ >= 0, dt_s >= 0.
+double OrnsteinUhlenbeckStep(double value, double theta_per_s, double sigma_per_sqrt_s, double dt_s,
+                             double standard_normal);
+
+/// Perturbation of the ego's own driving for source data (DESIGN §2: OU noise
+/// on its plan, as tbsim does, so that a predictor trained on the data can
+/// learn the ego-conditioning). Off by default (scale = 0: the run is
+/// bit-identical to one without these options).
+///
+/// The model. Two OU processes run over the whole scene, one simulation step
+/// at a time (OrnsteinUhlenbeckStep, sigmas multiplied by `scale`): a lateral
+/// velocity v_y and a longitudinal speed offset u. The ego's state at a step is
+/// the executed plan's row at that step, displaced by x along the row's
+/// heading and y along its left normal, with heading and speed to match:
+///   along   = max(0, v + f(v)·(u − u_r))        v: the row's speed (m/s)
+///   across  = f(along)·(v_y − v_y,r)
+///   x' = along − v,  y' = across                (explicit Euler, one step dt)
+///   heading = row heading + atan2(across, along)    (+0 when both are 0)
+///   speed   = hypot(along, across)
+///   f(s)    = min(1, s / fade_speed_mps)
+/// so on a straight plan each step moves the ego by speed·dt along its heading.
+/// x and y restart from 0 at every replan, and u_r, v_y,r are u and v_y at
+/// that replan: the new plan starts from the perturbed state, so it already
+/// carries the offsets of the past; only what the processes did since the
+/// replan is added on top of it (adding all of u and v_y again would count
+/// them twice and make the speed jump at every replan). With a planner that
+/// kept its start speed and heading the ego's speed would be the plan's + u
+/// and its lateral velocity the plan's + v_y; the planner corrects part of it
+/// at each replan, as a driver would. f fades the noise out at walking pace:
+/// a stopped ego does not creep or slide sideways. Defaults: the lateral
+/// velocity has a stationary spread of 0.5/sqrt(2) = 0.35 m/s and forgets in
+/// 1 s, the speed offset 0.8 m/s and 2 s.
+/// The noise comes from Rng(DeriveSeed(scenario.seed, kEgoNoiseStream)),
+/// two normals per step (longitudinal, then lateral), so a scene replays bit
+/// for bit whatever the thread count.
+struct EgoNoiseOptions {
+  double scale = 0.0;                              ///< multiplies both sigmas; 0 = off (>= 0)
+  double lateral_theta_per_s = 1.0;                ///< mean reversion of v_y (1/s, >= 0)
+  double lateral_sigma_mps_per_sqrt_s = 0.5;       ///< diffusion of v_y (m/s/sqrt(s), >= 0)
+  double longitudinal_theta_per_s = 0.5;           ///< mean reversion of u (1/s, >= 0)
+  double longitudinal_sigma_mps_per_sqrt_s = 0.8;  ///< diffusion of u (m/s/sqrt(s), >= 0)
+  double fade_speed_mps = 1.0;  ///< below this speed the noise fades linearly to 0 (m/s, > 0)
+  bool enabled() const { return scale > 0.0; }
+  /// Empty when valid, else "scale = -1: must be finite and >= 0".
+  std::string Validate() const;
+};
+
+/// The stream of DeriveSeed(scenario.seed, ·) the ego noise draws from
+/// (ASCII "EGONOISE"; the scenario generator uses small stream numbers).
+inline constexpr std::uint64_t kEgoNoiseStream = 0x45474F4E4F495345ULL;
+
+/// The ego perturbation of EgoNoiseOptions as a small state machine: call
+/// Replan() whenever a new plan starts from the current (perturbed) state and
+/// Apply() once per simulation step with the plan's row for that step.
+class EgoNoise {
+ public:
+  /// Throws InvalidInput when `options` is invalid.
+  EgoNoise(const EgoNoiseOptions& options, std::uint64_t seed);
+  /// A new plan starts from the current state: x, y restart from 0 and the
+  /// processes' current values become the reference (u_r, v_y,r).
+  void Replan();
+  /// Advances the processes by `dt_s` and returns `planned` (the plan's row
+  /// at the new step) perturbed as the model says. With scale = 0 it draws
+  /// nothing and returns `planned` unchanged.
+  State Apply(const State& planned, double dt_s);
+  double lateral_velocity_mps() const { return v_lat_; }  ///< v_y now
+  double speed_offset_mps() const { return u_lon_; }      ///< u now
+
+ private:
+  EgoNoiseOptions options_;
+  Rng rng_;
+  double v_lat_ = 0.0, u_lon_ = 0.0;          // the OU processes
+  double v_lat_ref_ = 0.0, u_lon_ref_ = 0.0;  // their values at the last replan
+  double x_m_ = 0.0, y_m_ = 0.0;              // offsets from the plan since then
+};
+
 /// Options of one closed-loop run. Defaults: DESIGN §2.
 struct SimulationOptions {
   double replan_period_s = 0.5;       ///< time between replans, a multiple of the scene's dt_s
@@ -25,6 +107,12 @@ struct SimulationOptions {
   int predicted_reward_samples = 20;  ///< equally weighted TRFD samples per replan (>= 1)
   TreePlannerOptions planner;
   TrafficOptions traffic;
+  EgoNoiseOptions ego_noise;  ///< perturbation of the ego's driving (off by default)
+  /// false: the log keeps no replans (the format allows none), only the
+  /// states, map, closed-loop measures and provenance: source data for
+  /// training predictors, ~100 x smaller (a replan stores ~100 candidates of
+  /// 30 states). The robot still replans as usual.
+  bool log_replans = true;
   /// Empty when valid, else "replan_period_s = 0: must be > 0".
   std::string Validate() const;
   /// Validate() and, for scenes simulated at `dt_s`, that replan_period_s is a
@@ -84,8 +172,8 @@ class ClosedLoopMeasures {
 struct SimulationResult {
   Deployment log;  ///< valid hindsight.deployment/1, closed_loop and provenance filled
   ClosedLoopMeasures measures;
-  int replans = 0;               ///< logged replans (over the scene's duration)
-  int planner_calls = 0;         ///< every replan, the unlogged tail's included
+  int replans = 0;        ///< logged replans (over the scene's duration; 0 without log_replans)
+  int planner_calls = 0;  ///< every replan, the unlogged tail's included
   double planner_seconds = 0.0;  ///< wall time of all planner_calls (incl. prediction)
 };
 
@@ -94,7 +182,10 @@ struct SimulationResult {
 /// states run one planning horizon (2 x stage_duration_s) longer, the robot
 /// still driving and replanning (unlogged), so that every logged replan is
 /// scored against a complete observed future. Closed-loop measures cover the
-/// scene's duration only.
+/// scene's duration only. With options.ego_noise on, the ego drives its plan
+/// perturbed (EgoNoiseOptions) and provenance gains "ego_noise" (the scale)
+/// and "ego_noise_model"; without options.log_replans the log has no replans
+/// and provenance says "replans": "not logged".
 /// Deterministic: the same scenario, options and predictor give a
 /// bit-identical log. Throws InvalidInput for invalid options.
 SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& predictor,
