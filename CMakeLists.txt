@@ -29,6 +29,8 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
+# LibTorch (Debian libtorch-dev, CPU): only src/learned includes it.
+find_package(Torch REQUIRED)
 if(HINDSIGHT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -39,7 +41,7 @@ include(cmake/HindsightModule.cmake)
 
 # Modules, bottom-up. Each may depend only on modules listed before it.
 foreach(module core geometry map dynamics log reward metrics io scoring traffic prediction
-               planning scenarios sim generative tracks socialnav report experiments)
+               planning scenarios sim learned generative tracks socialnav report experiments)
   add_subdirectory(src/${module})
 endforeach()
 add_subdirectory(apps/hindsight)

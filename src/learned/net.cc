@@ -1,0 +1,227 @@
+#include "learned/net.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "core/error.h"
+
+// OpenBLAS's thread control, when the system BLAS is OpenBLAS (weak: absent
+// with another BLAS).
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+
+namespace hindsight::learned {
+namespace {
+
+constexpr const char* kCheckpointFormat = "hindsight.predictor/1";
+
+torch::nn::Sequential Mlp(const std::vector<int>& widths, bool relu_last) {
+  torch::nn::Sequential s;
+  for (std::size_t i = 0; i + 1 < widths.size(); ++i) {
+    s->push_back(torch::nn::Linear(widths[i], widths[i + 1]));
+    if (i + 2 < widths.size() || relu_last) s->push_back(torch::nn::ReLU());
+  }
+  return s;
+}
+
+}  // namespace
+
+PredictorNetImpl::PredictorNetImpl(const ModelConfig& config) : config_(config) {
+  if (std::string e = config.Validate(); !e.empty()) ThrowInvalid("model config: {}", e);
+  const int d = config.d_model, h = config.hidden, H = config.horizon;
+  const int plan = H * kPlanValues;
+  agent_enc = register_module("agent_enc", Mlp({kAgentFeatures, h, d}, true));
+  ego_enc = register_module("ego_enc", Mlp({plan, h, d}, true));
+  fuse = register_module("fuse", Mlp({2 * d + kPoseValues, d, d}, false));
+  ego_token =
+      register_module("ego_token", Mlp({kHistoryRows * kHistoryValues + plan, h, d}, false));
+  attn = register_module("attn", torch::nn::ModuleList());
+  ffn = register_module("ffn", torch::nn::ModuleList());
+  norm1 = register_module("norm1", torch::nn::ModuleList());
+  norm2 = register_module("norm2", torch::nn::ModuleList());
+  for (int l = 0; l < config.layers; ++l) {
+    attn->push_back(
+        torch::nn::MultiheadAttention(torch::nn::MultiheadAttentionOptions(d, config.heads)));
+    ffn->push_back(Mlp({d, 2 * d, d}, false));
+    norm1->push_back(torch::nn::LayerNorm(torch::nn::LayerNormOptions({d})));
+    norm2->push_back(torch::nn::LayerNorm(torch::nn::LayerNormOptions({d})));
+  }
+  mode_head = register_module("mode_head", Mlp({2 * d, d, config.modes}, false));
+  std::vector<int> widths = {2 * d};
+  for (int i = 0; i + 1 < config.decoder_layers; ++i) widths.push_back(h);
+  widths.push_back(config.modes * H * 2);
+  decoder = register_module("decoder", Mlp(widths, false));
+}
+
+torch::Tensor PlanInAgentFrames(const torch::Tensor& ego_plan, const torch::Tensor& poses) {
+  const auto N = ego_plan.size(0), H = ego_plan.size(1), A = poses.size(1);
+  const auto px = (ego_plan.select(-1, 0) * kPlanScale_m).unsqueeze(1);  // [N, 1, H]
+  const auto py = (ego_plan.select(-1, 1) * kPlanScale_m).unsqueeze(1);
+  const auto ax = (poses.select(-1, 0) * kPoseScale_m).unsqueeze(-1);  // [N, A, 1]
+  const auto ay = (poses.select(-1, 1) * kPoseScale_m).unsqueeze(-1);
+  const auto c = poses.select(-1, 2).unsqueeze(-1), s = poses.select(-1, 3).unsqueeze(-1);
+  const auto dx = px - ax, dy = py - ay;  // [N, A, H]
+  const auto lx = (c * dx + s * dy) / kPlanScale_m;
+  const auto ly = (c * dy - s * dx) / kPlanScale_m;
+  const auto cp = ego_plan.select(-1, 2).unsqueeze(1), sp = ego_plan.select(-1, 3).unsqueeze(1);
+  const auto cos_rel = cp * c + sp * s, sin_rel = sp * c - cp * s;
+  const auto v = ego_plan.select(-1, 4).unsqueeze(1).expand({N, A, H});
+  return torch::stack({lx, ly, cos_rel, sin_rel, v}, -1);
+}
+
+NetOutput PredictorNetImpl::forward(const Batch& b) {
+  const auto N = b.agents.size(0), A = b.agents.size(1);
+  const int H = config_.horizon, K = config_.modes;
+  HINDSIGHT_CHECK(b.ego_plan.size(1) == H);
+  const auto agent_emb = agent_enc->forward(b.agents);  // [N, A, d]
+  const auto ego_emb = ego_enc->forward(PlanInAgentFrames(b.ego_plan, b.poses).reshape({N, A, -1}));
+  const auto tokens = fuse->forward(torch::cat({agent_emb, ego_emb, b.poses}, -1));
+  const auto ego = ego_token->forward(torch::cat({b.ego_history, b.ego_plan.reshape({N, -1})}, -1));
+  auto x = torch::cat({ego.unsqueeze(1), tokens}, 1);  // [N, A + 1, d]
+  const auto ignore =
+      torch::cat({torch::zeros({N, 1}, torch::kBool), b.mask.logical_not()}, 1);  // [N, A + 1]
+  for (int l = 0; l < config_.layers; ++l) {
+    const auto y = norm1[l]->as<torch::nn::LayerNorm>()->forward(x).transpose(0, 1);
+    const auto out = attn[l]->as<torch::nn::MultiheadAttention>()->forward(y, y, y, ignore,
+                                                                           /*need_weights=*/false);
+    x = x + std::get<0>(out).transpose(0, 1);
+    x = x + ffn[l]->as<torch::nn::Sequential>()->forward(
+                norm2[l]->as<torch::nn::LayerNorm>()->forward(x));
+  }
+  const auto agents_out = x.slice(1, 1);
+  const auto m = b.mask.unsqueeze(-1).to(torch::kFloat);
+  const auto pooled = (agents_out * m).sum(1) / m.sum(1).clamp_min(1.0);
+  NetOutput o;
+  o.logits = mode_head->forward(torch::cat({x.select(1, 0), pooled}, -1));
+  const auto residual =
+      decoder->forward(torch::cat({agents_out, agent_emb}, -1)).view({N, A, K, H, 2}).cumsum(3);
+  // Constant velocity along the agent's heading (its frame's x axis).
+  const auto speed =
+      b.agents.select(-1, (kHistoryRows - 1) * kHistoryValues + 4) * kHistoryScale_m;  // [N, A]
+  const auto t = torch::arange(1, H + 1, torch::kFloat) * static_cast<float>(config_.dt_s);
+  const auto cv_x = speed.unsqueeze(-1) * t;  // [N, A, H]
+  const auto cv =
+      torch::stack({cv_x, torch::zeros_like(cv_x)}, -1).unsqueeze(2);  // [N, A, 1, H, 2]
+  o.positions = cv + residual;
+  return o;
+}
+
+void SaveCheckpoint(const std::string& path, PredictorNet& net, int epochs_done,
+                    const std::string& history_json, const std::string& meta_json,
+                    torch::optim::Optimizer* optimizer) {
+  const std::string tmp = fmt::format("{}.tmp.{}", path, ::getpid());
+  try {
+    torch::serialize::OutputArchive ar;
+    ar.write("format", c10::IValue(std::string(kCheckpointFormat)));
+    ar.write("config", c10::IValue(net->config().ToJson()));
+    ar.write("epochs_done", c10::IValue(static_cast<std::int64_t>(epochs_done)));
+    ar.write("history", c10::IValue(history_json));
+    ar.write("meta", c10::IValue(meta_json));
+    torch::serialize::OutputArchive model;
+    net->save(model);
+    ar.write("model", model);
+    if (optimizer != nullptr) {
+      torch::serialize::OutputArchive opt;
+      optimizer->save(opt);
+      ar.write("optimizer", opt);
+    }
+    ar.save_to(tmp);
+  } catch (const c10::Error& e) {
+    std::remove(tmp.c_str());
+    throw IoError(
+        fmt::format("{}: cannot write the checkpoint ({})", path, e.what_without_backtrace()));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw IoError(fmt::format("{}: cannot write the checkpoint ({})", path, ec.message()));
+  }
+}
+
+Checkpoint LoadCheckpoint(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw IoError(fmt::format("{}: no such model file", path));
+  torch::serialize::InputArchive ar;
+  try {
+    ar.load_from(path);
+  } catch (const c10::Error& e) {
+    ThrowInvalid("{}: not a hindsight predictor checkpoint ({})", path, e.what_without_backtrace());
+  }
+  auto read_string = [&](const char* key) {
+    c10::IValue v;
+    if (!ar.try_read(key, v) || !v.isString())
+      ThrowInvalid("{}: not a hindsight predictor checkpoint (no \"{}\" entry)", path, key);
+    return v.toStringRef();
+  };
+  if (const std::string format = read_string("format"); format != kCheckpointFormat)
+    ThrowInvalid("{}: format \"{}\": expected \"{}\"", path, format, kCheckpointFormat);
+  Checkpoint c;
+  try {
+    c.config = ModelConfig::FromJson(read_string("config"));
+  } catch (const InvalidInput& e) {
+    ThrowInvalid("{}: {}", path, e.what());
+  }
+  c.history_json = read_string("history");
+  c.meta_json = read_string("meta");
+  c10::IValue epochs;
+  if (!ar.try_read("epochs_done", epochs) || !epochs.isInt())
+    ThrowInvalid("{}: not a hindsight predictor checkpoint (no \"epochs_done\" entry)", path);
+  c.epochs_done = static_cast<int>(epochs.toInt());
+  c.net = PredictorNet(c.config);
+  std::map<std::string, std::vector<std::int64_t>> shapes;
+  for (const auto& p : c.net->named_parameters()) shapes[p.key()] = p.value().sizes().vec();
+  torch::serialize::InputArchive model;
+  if (!ar.try_read("model", model)) ThrowInvalid("{}: no \"model\" weights", path);
+  try {
+    c.net->load(model);
+  } catch (const c10::Error& e) {
+    ThrowInvalid("{}: the weights do not fit its config ({})", path, e.what_without_backtrace());
+  }
+  for (const auto& p : c.net->named_parameters())
+    if (p.value().sizes().vec() != shapes[p.key()])
+      ThrowInvalid("{}: weight \"{}\" has shape {}, its config needs {}", path, p.key(),
+                   fmt::join(p.value().sizes().vec(), "x"), fmt::join(shapes[p.key()], "x"));
+  c.has_optimizer = ar.try_read("optimizer", c.optimizer);
+  return c;
+}
+
+Batch Collate(const std::vector<const SceneFeatures*>& scenes,
+              const std::vector<const std::vector<float>*>& plans, int horizon) {
+  HINDSIGHT_CHECK(scenes.size() == plans.size() && !scenes.empty());
+  const auto N = static_cast<std::int64_t>(scenes.size());
+  std::int64_t A = 1;
+  for (const SceneFeatures* s : scenes) A = std::max<std::int64_t>(A, s->num_agents);
+  Batch b;
+  b.agents = torch::zeros({N, A, kAgentFeatures});
+  b.poses = torch::zeros({N, A, kPoseValues});
+  b.mask = torch::zeros({N, A}, torch::kBool);
+  b.ego_plan = torch::zeros({N, horizon, kPlanValues});
+  b.ego_history = torch::zeros({N, kHistoryRows * kHistoryValues});
+  float* agents = b.agents.data_ptr<float>();
+  float* poses = b.poses.data_ptr<float>();
+  bool* mask = b.mask.data_ptr<bool>();
+  float* plan = b.ego_plan.data_ptr<float>();
+  float* hist = b.ego_history.data_ptr<float>();
+  for (std::int64_t n = 0; n < N; ++n) {
+    const SceneFeatures& s = *scenes[n];
+    HINDSIGHT_CHECK(plans[n]->size() == static_cast<std::size_t>(horizon) * kPlanValues);
+    std::copy(s.agents.begin(), s.agents.end(), agents + n * A * kAgentFeatures);
+    std::copy(s.poses.begin(), s.poses.end(), poses + n * A * kPoseValues);
+    std::fill(mask + n * A, mask + n * A + s.num_agents, true);
+    std::copy(plans[n]->begin(), plans[n]->end(), plan + n * horizon * kPlanValues);
+    std::copy(s.ego_history.begin(), s.ego_history.end(), hist + n * kHistoryRows * kHistoryValues);
+  }
+  return b;
+}
+
+void UseOneTorchThread() {
+  torch::set_num_threads(1);
+  if (openblas_set_num_threads != nullptr) openblas_set_num_threads(1);
+}
+
+}  // namespace hindsight::learned

@@ -1,0 +1,91 @@
+// The learned predictor's network and its checkpoint file (LibTorch; include
+// only from the module's torch translation units). The rest of hindsight sees
+// learned_predictor.h and training.h, which hide every torch type.
+//
+// Architecture (docs/learned.md): a per-agent history+map encoder; an
+// ego-conditioning encoder of the candidate ego plan seen from each agent's
+// frame; one token per human plus one ego token; `layers` pre-norm
+// transformer layers of self-attention over the tokens (interaction); a
+// scene-level mode head (K joint modes: the interface's contract) and a
+// per-agent future decoder predicting K x H residuals around constant
+// velocity in the agent's frame.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "learned/features.h"
+#include "learned/model_config.h"
+
+namespace hindsight::learned {
+
+/// One padded batch of N scenes with up to A humans each.
+struct Batch {
+  torch::Tensor agents;       ///< [N, A, kAgentFeatures]
+  torch::Tensor poses;        ///< [N, A, kPoseValues]
+  torch::Tensor mask;         ///< [N, A] bool, true for a real human
+  torch::Tensor ego_plan;     ///< [N, H, kPlanValues]
+  torch::Tensor ego_history;  ///< [N, kHistoryRows * kHistoryValues]
+};
+
+/// What the network returns.
+struct NetOutput {
+  torch::Tensor logits;     ///< [N, K] joint-mode logits
+  torch::Tensor positions;  ///< [N, A, K, H, 2] metres, each agent's own frame
+};
+
+class PredictorNetImpl : public torch::nn::Module {
+ public:
+  explicit PredictorNetImpl(const ModelConfig& config);
+  NetOutput forward(const Batch& batch);
+  const ModelConfig& config() const { return config_; }
+
+ private:
+  ModelConfig config_;
+  torch::nn::Sequential agent_enc{nullptr}, ego_enc{nullptr}, fuse{nullptr}, ego_token{nullptr};
+  torch::nn::ModuleList attn{nullptr}, ffn{nullptr}, norm1{nullptr}, norm2{nullptr};
+  torch::nn::Sequential mode_head{nullptr}, decoder{nullptr};
+};
+TORCH_MODULE(PredictorNet);
+
+/// The ego plan [N, H, kPlanValues] (ego frame) seen from each agent's frame
+/// given its pose [N, A, kPoseValues]: [N, A, H, 5] = x/10, y/10, cos, sin of
+/// the relative heading, speed/10. Exposed for the ego-collision loss.
+torch::Tensor PlanInAgentFrames(const torch::Tensor& ego_plan, const torch::Tensor& poses);
+
+/// A checkpoint: the config, the weights, and (training checkpoints) the
+/// optimiser state and the training history so far.
+struct Checkpoint {
+  ModelConfig config;
+  PredictorNet net{nullptr};
+  int epochs_done = 0;
+  std::string history_json = "[]";  ///< per-epoch metrics, a JSON array
+  std::string meta_json = "{}";     ///< training options, data, provenance
+  bool has_optimizer = false;
+  torch::serialize::InputArchive optimizer;  ///< valid when has_optimizer
+};
+
+/// Writes `net` (+ optimiser state when given) to `path` atomically: a
+/// temporary file in the same directory, then rename. Throws IoError.
+void SaveCheckpoint(const std::string& path, PredictorNet& net, int epochs_done,
+                    const std::string& history_json, const std::string& meta_json,
+                    torch::optim::Optimizer* optimizer);
+
+/// Reads a checkpoint written by SaveCheckpoint. Throws IoError when the
+/// file cannot be read, InvalidInput when it is not a hindsight predictor
+/// checkpoint (wrong format tag, missing entries, weights that do not fit
+/// its config).
+Checkpoint LoadCheckpoint(const std::string& path);
+
+/// Stacks per-sample features into a padded batch (A = the largest sample).
+/// `plans[i]` is sample i's [H, kPlanValues] ego plan.
+Batch Collate(const std::vector<const SceneFeatures*>& scenes,
+              const std::vector<const std::vector<float>*>& plans, int horizon);
+
+/// Calls torch::set_num_threads(1) and limits OpenBLAS to one thread (the
+/// machine's rule: parallelise across scenes, not inside one).
+void UseOneTorchThread();
+
+}  // namespace hindsight::learned

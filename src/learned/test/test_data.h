@@ -1,0 +1,43 @@
+// Small simulated data for the learned module's tests: a few short
+// closed-loop scenes (cv predictor, source drivers) turned into samples.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "learned/dataset.h"
+#include "learned/model_config.h"
+#include "prediction/constant_velocity.h"
+#include "scenarios/scenarios.h"
+#include "sim/closed_loop.h"
+
+namespace hindsight::learned::testing {
+
+/// `scenes` scenes of 4 s (+ the 3 s tail) from the default suite.
+inline Dataset SimulatedDataset(int scenes, int first_scene = 0) {
+  SuiteOptions suite;
+  suite.behavior = "source";
+  suite.duration_s = 4.0;
+  suite.scenes = first_scene + scenes;
+  ConstantVelocityPredictor cv;
+  Dataset data;
+  for (int i = first_scene; i < first_scene + scenes; ++i) {
+    const Deployment log = SimulateScenario(MakeScenario(suite, i), cv).log;
+    data.scenes.push_back(log.scene);
+    for (Sample& s : BuildSamples(log, DatasetOptions{})) data.samples.push_back(std::move(s));
+  }
+  return data;
+}
+
+/// A model small enough to train in a test.
+inline ModelConfig TinyConfig() {
+  ModelConfig c;
+  c.d_model = 16;
+  c.heads = 2;
+  c.layers = 1;
+  c.hidden = 32;
+  c.modes = 3;
+  return c;
+}
+
+}  // namespace hindsight::learned::testing
