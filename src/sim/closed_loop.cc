@@ -153,6 +153,7 @@ std::string EgoNoiseOptions::Validate() const {
         {"longitudinal_theta_per_s", longitudinal_theta_per_s},
         {"longitudinal_sigma_mps_per_sqrt_s", longitudinal_sigma_mps_per_sqrt_s}})
     if (std::string e = non_negative(name, value); !e.empty()) return e;
+  if (std::string e = non_negative("smoothing_time_s", smoothing_time_s); !e.empty()) return e;
   if (!(fade_speed_mps > 0.0 && std::isfinite(fade_speed_mps)))
     return fmt::format("fade_speed_mps = {}: must be finite and > 0", fade_speed_mps);
   return "";
@@ -174,12 +175,17 @@ State EgoNoise::Apply(const State& planned, double dt_s) {
   if (!options_.enabled()) return planned;
   const double xi_lon = rng_.Normal();
   const double xi_lat = rng_.Normal();
-  u_lon_ = OrnsteinUhlenbeckStep(u_lon_, options_.longitudinal_theta_per_s,
+  z_lon_ = OrnsteinUhlenbeckStep(z_lon_, options_.longitudinal_theta_per_s,
                                  options_.scale * options_.longitudinal_sigma_mps_per_sqrt_s, dt_s,
                                  xi_lon);
-  v_lat_ =
-      OrnsteinUhlenbeckStep(v_lat_, options_.lateral_theta_per_s,
+  z_lat_ =
+      OrnsteinUhlenbeckStep(z_lat_, options_.lateral_theta_per_s,
                             options_.scale * options_.lateral_sigma_mps_per_sqrt_s, dt_s, xi_lat);
+  // The first-order lag, exact for z held at its new value over the step.
+  const double keep =
+      options_.smoothing_time_s > 0.0 ? std::exp(-dt_s / options_.smoothing_time_s) : 0.0;
+  u_lon_ = z_lon_ + (u_lon_ - z_lon_) * keep;
+  v_lat_ = z_lat_ + (v_lat_ - z_lat_) * keep;
   auto fade = [&](double speed_mps) { return std::min(1.0, speed_mps / options_.fade_speed_mps); };
   const double v = std::max(0.0, planned.speed_mps);
   const double along = std::max(0.0, v + fade(v) * (u_lon_ - u_lon_ref_));  // along the plan
@@ -398,11 +404,11 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
     log.provenance.emplace_back(
         "ego_noise_model",
         fmt::format("OU on the executed plan: lateral velocity theta {} 1/s sigma {} m/s/sqrt(s), "
-                    "speed offset theta {} 1/s sigma {} m/s/sqrt(s), both x scale, faded below "
-                    "{} m/s",
+                    "speed offset theta {} 1/s sigma {} m/s/sqrt(s), both x scale, lag {} s, faded "
+                    "below {} m/s",
                     n.lateral_theta_per_s, n.lateral_sigma_mps_per_sqrt_s,
                     n.longitudinal_theta_per_s, n.longitudinal_sigma_mps_per_sqrt_s,
-                    n.fade_speed_mps));
+                    n.smoothing_time_s, n.fade_speed_mps));
   }
   if (!options.log_replans) log.provenance.emplace_back("replans", "not logged");
   ValidateDeployment(log, scenario.id);

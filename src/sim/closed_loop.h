@@ -33,11 +33,22 @@ double OrnsteinUhlenbeckStep(double value, double theta_per_s, double sigma_per_
 /// learn the ego-conditioning). Off by default (scale = 0: the run is
 /// bit-identical to one without these options).
 ///
-/// The model. Two OU processes run over the whole scene, one simulation step
-/// at a time (OrnsteinUhlenbeckStep, sigmas multiplied by `scale`): a lateral
-/// velocity v_y and a longitudinal speed offset u. The ego's state at a step is
-/// the executed plan's row at that step, displaced by x along the row's
-/// heading and y along its left normal, with heading and speed to match:
+/// The model. Per axis an OU process (OrnsteinUhlenbeckStep, sigma times
+/// `scale`) gives the offset the driver drifts towards, z_u for the speed and
+/// z_y for the lateral velocity, and the offset itself follows it through a
+/// first-order lag of time constant smoothing_time_s, τ (a vehicle does not
+/// change speed or heading instantly):
+///   z(t + dt) = OrnsteinUhlenbeckStep(z(t), θ, scale·σ, dt, ξ)
+///   w(t + dt) = z(t + dt) + (w(t) − z(t + dt))·e^{−dt/τ}       (w = z when τ = 0)
+/// for w = u (speed offset) and w = v_y (lateral velocity). Without the lag
+/// (τ = 0) the acceleration would be white noise (σ/sqrt(dt) = 2.5 m/s² at
+/// the defaults); with it the ego's speed and heading are smooth and its
+/// acceleration continuous, ~σ/sqrt(2τ(1 + θτ)) (0.46 m/s² longitudinal,
+/// 0.25 m/s² lateral at the defaults), while u and v_y keep a stationary
+/// spread of σ/sqrt(2θ(1 + θτ)): 0.65 m/s and 0.25 m/s.
+/// The ego's state at a step is the executed plan's row at that step,
+/// displaced by x along the row's heading and y along its left normal, with
+/// heading and speed to match:
 ///   along   = max(0, v + f(v)·(u − u_r))        v: the row's speed (m/s)
 ///   across  = f(along)·(v_y − v_y,r)
 ///   x' = along − v,  y' = across                (explicit Euler, one step dt)
@@ -47,25 +58,30 @@ double OrnsteinUhlenbeckStep(double value, double theta_per_s, double sigma_per_
 /// so on a straight plan each step moves the ego by speed·dt along its heading.
 /// x and y restart from 0 at every replan, and u_r, v_y,r are u and v_y at
 /// that replan: the new plan starts from the perturbed state, so it already
-/// carries the offsets of the past; only what the processes did since the
+/// carries the offsets of the past; only what the offsets did since the
 /// replan is added on top of it (adding all of u and v_y again would count
 /// them twice and make the speed jump at every replan). With a planner that
 /// kept its start speed and heading the ego's speed would be the plan's + u
 /// and its lateral velocity the plan's + v_y; the planner corrects part of it
-/// at each replan, as a driver would. f fades the noise out at walking pace:
-/// a stopped ego does not creep or slide sideways. Defaults: the lateral
-/// velocity has a stationary spread of 0.5/sqrt(2) = 0.35 m/s and forgets in
-/// 1 s, the speed offset 0.8 m/s and 2 s.
+/// at each replan, as a driver would. f fades the noise out below
+/// fade_speed_mps (5 m/s, manoeuvring pace): a stopped ego does not creep or
+/// slide sideways, and a slow one, often stopping ~1 m behind a queue or a
+/// parked car, neither creeps into it nor swings its heading (at 1 m/s a
+/// lateral velocity of 0.2 m/s would be 11°; with the fade it is 2°). In 1000
+/// source scenes (seed 7, scale 1) the noise raised the frames in collision
+/// from 64 to 89; fading out below 1 m/s instead, to 280, nearly all of the
+/// extra ones low-speed bumps into a slow or stopped car ahead.
 /// The noise comes from Rng(DeriveSeed(scenario.seed, kEgoNoiseStream)),
 /// two normals per step (longitudinal, then lateral), so a scene replays bit
 /// for bit whatever the thread count.
 struct EgoNoiseOptions {
   double scale = 0.0;                              ///< multiplies both sigmas; 0 = off (>= 0)
-  double lateral_theta_per_s = 1.0;                ///< mean reversion of v_y (1/s, >= 0)
-  double lateral_sigma_mps_per_sqrt_s = 0.5;       ///< diffusion of v_y (m/s/sqrt(s), >= 0)
-  double longitudinal_theta_per_s = 0.5;           ///< mean reversion of u (1/s, >= 0)
-  double longitudinal_sigma_mps_per_sqrt_s = 0.8;  ///< diffusion of u (m/s/sqrt(s), >= 0)
-  double fade_speed_mps = 1.0;  ///< below this speed the noise fades linearly to 0 (m/s, > 0)
+  double lateral_theta_per_s = 1.0;                ///< mean reversion of z_y (1/s, >= 0)
+  double lateral_sigma_mps_per_sqrt_s = 0.5;       ///< diffusion of z_y (m/s/sqrt(s), >= 0)
+  double longitudinal_theta_per_s = 0.5;           ///< mean reversion of z_u (1/s, >= 0)
+  double longitudinal_sigma_mps_per_sqrt_s = 0.8;  ///< diffusion of z_u (m/s/sqrt(s), >= 0)
+  double smoothing_time_s = 1.0;  ///< τ of the lag from z to u and v_y (s, >= 0; 0 = none)
+  double fade_speed_mps = 5.0;    ///< below this speed the noise fades linearly to 0 (m/s, > 0)
   bool enabled() const { return scale > 0.0; }
   /// Empty when valid, else "scale = -1: must be finite and >= 0".
   std::string Validate() const;
@@ -89,14 +105,17 @@ class EgoNoise {
   /// at the new step) perturbed as the model says. With scale = 0 it draws
   /// nothing and returns `planned` unchanged.
   State Apply(const State& planned, double dt_s);
-  double lateral_velocity_mps() const { return v_lat_; }  ///< v_y now
-  double speed_offset_mps() const { return u_lon_; }      ///< u now
+  double lateral_velocity_mps() const { return v_lat_; }  ///< v_y now (m/s)
+  double speed_offset_mps() const { return u_lon_; }      ///< u now (m/s)
+  double lateral_target_mps() const { return z_lat_; }    ///< z_y now (m/s)
+  double speed_target_mps() const { return z_lon_; }      ///< z_u now (m/s)
 
  private:
   EgoNoiseOptions options_;
   Rng rng_;
-  double v_lat_ = 0.0, u_lon_ = 0.0;          // the OU processes
-  double v_lat_ref_ = 0.0, u_lon_ref_ = 0.0;  // their values at the last replan
+  double z_lat_ = 0.0, z_lon_ = 0.0;          // the OU processes
+  double v_lat_ = 0.0, u_lon_ = 0.0;          // the offsets, lagging behind them
+  double v_lat_ref_ = 0.0, u_lon_ref_ = 0.0;  // the offsets at the last replan
   double x_m_ = 0.0, y_m_ = 0.0;              // offsets from the plan since then
 };
 
@@ -110,8 +129,9 @@ struct SimulationOptions {
   EgoNoiseOptions ego_noise;  ///< perturbation of the ego's driving (off by default)
   /// false: the log keeps no replans (the format allows none), only the
   /// states, map, closed-loop measures and provenance: source data for
-  /// training predictors, ~100 x smaller (a replan stores ~100 candidates of
-  /// 30 states). The robot still replans as usual.
+  /// training predictors, ~30 x smaller in a store (a replan stores ~100
+  /// candidates of 30 states, and the predictions). The robot still replans
+  /// as usual.
   bool log_replans = true;
   /// Empty when valid, else "replan_period_s = 0: must be > 0".
   std::string Validate() const;

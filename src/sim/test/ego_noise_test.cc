@@ -119,6 +119,9 @@ TEST(EgoNoiseOptionsTest, DefaultsAreValidAndOffAndBadFieldsAreNamed) {
   o.longitudinal_theta_per_s = -0.5;
   EXPECT_THAT(o.Validate(), HasSubstr("longitudinal_theta_per_s = -0.5"));
   o = {};
+  o.smoothing_time_s = -1;
+  EXPECT_THAT(o.Validate(), HasSubstr("smoothing_time_s = -1"));
+  o = {};
   o.fade_speed_mps = 0;
   EXPECT_THAT(o.Validate(), HasSubstr("fade_speed_mps = 0: must be finite and > 0"));
   SimulationOptions s;
@@ -149,17 +152,70 @@ TEST(EgoNoiseTest, FirstStepFollowsTheModelFromTheSeed) {
   EgoNoise noise(o, 99);
   Rng rng(99);
   const double xi_lon = rng.Normal(), xi_lat = rng.Normal();
-  const double u = OrnsteinUhlenbeckStep(0.0, 0.5, 2.0 * 0.8, dt, xi_lon);
-  const double vy = OrnsteinUhlenbeckStep(0.0, 1.0, 2.0 * 0.5, dt, xi_lat);
+  // The OU targets, then the offsets one lag step (τ = 1 s) from 0 towards them.
+  const double z_u = OrnsteinUhlenbeckStep(0.0, 0.5, 2.0 * 0.8, dt, xi_lon);
+  const double z_y = OrnsteinUhlenbeckStep(0.0, 1.0, 2.0 * 0.5, dt, xi_lat);
+  const double u = z_u * (1.0 - std::exp(-dt));
+  const double vy = z_y * (1.0 - std::exp(-dt));
   const State planned{10.0, 20.0, std::numbers::pi / 2, 10.0};
   const State s = noise.Apply(planned, dt);
-  EXPECT_DOUBLE_EQ(noise.speed_offset_mps(), u);
-  EXPECT_DOUBLE_EQ(noise.lateral_velocity_mps(), vy);
+  EXPECT_DOUBLE_EQ(noise.speed_target_mps(), z_u);
+  EXPECT_DOUBLE_EQ(noise.lateral_target_mps(), z_y);
+  EXPECT_NEAR(noise.speed_offset_mps(), u, 1e-15);
+  EXPECT_NEAR(noise.lateral_velocity_mps(), vy, 1e-15);
   // Heading north: along the plan is +y, its left is −x.
   EXPECT_NEAR(s.x_m, 10.0 - dt * vy, 1e-12);
   EXPECT_NEAR(s.y_m, 20.0 + dt * u, 1e-12);
   EXPECT_NEAR(s.speed_mps, std::hypot(10.0 + u, vy), 1e-12);
   EXPECT_NEAR(s.heading_rad, std::numbers::pi / 2 + std::atan2(vy, 10.0 + u), 1e-12);
+}
+
+// The lagged offsets' stationary spread σ/sqrt(2θ(1 + θτ)) and acceleration
+// spread σ/sqrt(2τ(1 + θτ)) (the header's figures: 0.65 m/s and 0.46 m/s²
+// longitudinal, 0.25 m/s and 0.25 m/s² lateral), and without the lag (τ = 0)
+// the OU process itself, whose per-step change is white: an acceleration
+// spread of about σ/sqrt(dt), ten times larger.
+TEST(EgoNoiseTest, OffsetsHaveTheSpreadsOfTheLaggedProcess) {
+  for (const double tau : {1.0, 0.0}) {
+    EgoNoiseOptions o;
+    o.scale = 1.0;
+    o.smoothing_time_s = tau;
+    EgoNoise noise(o, 17);
+    const double dt = 0.1;
+    const State planned{0.0, 0.0, 0.0, 10.0};  // the plan's row does not matter here
+    for (int i = 0; i < 1000; ++i) noise.Apply(planned, dt);
+    const int n = 300000;
+    double su = 0, suu = 0, sy = 0, syy = 0, sau = 0, say = 0;
+    for (int i = 0; i < n; ++i) {
+      const double u0 = noise.speed_offset_mps(), y0 = noise.lateral_velocity_mps();
+      noise.Apply(planned, dt);
+      const double u = noise.speed_offset_mps(), y = noise.lateral_velocity_mps();
+      su += u;
+      suu += u * u;
+      sy += y;
+      syy += y * y;
+      sau += (u - u0) * (u - u0) / (dt * dt);
+      say += (y - y0) * (y - y0) / (dt * dt);
+    }
+    auto spread = [&](double s, double ss) { return std::sqrt(ss / n - (s / n) * (s / n)); };
+    const double theta_u = 0.5, sigma_u = 0.8, theta_y = 1.0, sigma_y = 0.5;
+    EXPECT_NEAR(spread(su, suu), sigma_u / std::sqrt(2 * theta_u * (1 + theta_u * tau)), 0.02)
+        << tau;
+    EXPECT_NEAR(spread(sy, syy), sigma_y / std::sqrt(2 * theta_y * (1 + theta_y * tau)), 0.01)
+        << tau;
+    if (tau > 0) {
+      // The discrete lag with dt = τ/10 is within a few % of the continuous figure.
+      EXPECT_NEAR(std::sqrt(sau / n), sigma_u / std::sqrt(2 * tau * (1 + theta_u * tau)), 0.015);
+      EXPECT_NEAR(std::sqrt(say / n), sigma_y / std::sqrt(2 * tau * (1 + theta_y * tau)), 0.01);
+    } else {
+      // Exactly, Var(Δz) = 2·Var(z)·(1 − e^{−θ·dt}): 2.50 and 1.54 m/s².
+      auto white = [&](double theta, double sigma) {
+        return std::sqrt(sigma * sigma / theta * -std::expm1(-theta * dt)) / dt;
+      };
+      EXPECT_NEAR(std::sqrt(sau / n), white(theta_u, sigma_u), 0.03);
+      EXPECT_NEAR(std::sqrt(say / n), white(theta_y, sigma_y), 0.02);
+    }
+  }
 }
 
 // On one straight plan every step moves the ego by speed·dt along its
@@ -214,16 +270,17 @@ TEST(EgoNoiseTest, ReplanRestartsTheOffsetsButNotTheProcesses) {
     draws.Normal();
   }
   const double u_before = noise.speed_offset_mps(), vy_before = noise.lateral_velocity_mps();
+  const double zu_before = noise.speed_target_mps(), zy_before = noise.lateral_target_mps();
   ASSERT_GT(std::abs(u_before) + std::abs(vy_before), 0.1);
   noise.Replan();
   const State next_row{planned.x_m + 1.0, 0.0, 0.0, v};
   const State s = noise.Apply(next_row, dt);
-  // The processes carried on: one OU step from where they were, not from 0.
+  // The processes carried on: one step from where they were, not from 0.
   const double xi_lon = draws.Normal(), xi_lat = draws.Normal();
-  EXPECT_DOUBLE_EQ(noise.speed_offset_mps(),
-                   OrnsteinUhlenbeckStep(u_before, 0.5, 3.0 * 0.8, dt, xi_lon));
-  EXPECT_DOUBLE_EQ(noise.lateral_velocity_mps(),
-                   OrnsteinUhlenbeckStep(vy_before, 1.0, 3.0 * 0.5, dt, xi_lat));
+  const double z_u = OrnsteinUhlenbeckStep(zu_before, 0.5, 3.0 * 0.8, dt, xi_lon);
+  const double z_y = OrnsteinUhlenbeckStep(zy_before, 1.0, 3.0 * 0.5, dt, xi_lat);
+  EXPECT_DOUBLE_EQ(noise.speed_offset_mps(), z_u + (u_before - z_u) * std::exp(-dt));
+  EXPECT_DOUBLE_EQ(noise.lateral_velocity_mps(), z_y + (vy_before - z_y) * std::exp(-dt));
   // The offsets restarted: only the step's change displaces the ego.
   const double du = noise.speed_offset_mps() - u_before;
   const double dvy = noise.lateral_velocity_mps() - vy_before;
@@ -271,11 +328,12 @@ TEST(EgoNoiseClosedLoopTest, OnReplaysBitForBitAndDrivesDifferently) {
     // The scene's layout and drivers are the same: only the ego's driving differs.
     EXPECT_EQ(a.agents.size(), off.agents.size());
     // Each new plan starts from the perturbed state: the logged rows follow
-    // the executed candidate within the noise of one replan period.
+    // the executed candidate: one step after a replan they are within
+    // dt·(|Δu| + |Δv_y|) of its first row, millimetres.
     for (const Replan& rp : a.replans) {
       const State& row = a.agents[0].rows[rp.step + 1];
       const State& planned = rp.candidate(rp.executed, 0);
-      EXPECT_LT(std::hypot(row.x_m - planned.x_m, row.y_m - planned.y_m), 0.1) << rp.step;
+      EXPECT_LT(std::hypot(row.x_m - planned.x_m, row.y_m - planned.y_m), 0.02) << rp.step;
     }
   }
 }
@@ -306,7 +364,7 @@ TEST(EgoNoiseClosedLoopTest, PerturbedScenesStayFiniteOnTheRoadAndThreadIndepend
       EXPECT_GE(s.speed_mps, 0.0);
       EXPECT_LE(s.speed_mps, 32.0) << d.scene;
     }
-    EXPECT_LE(Measure(d, "off_road_frames"), 10.0) << d.scene;  // of 200 frames
+    EXPECT_LE(Measure(d, "off_road_frames"), 4.0) << d.scene;  // of 200 frames
     EXPECT_GT(Measure(d, "progress_m"), 20.0) << d.scene;
   }
 }
