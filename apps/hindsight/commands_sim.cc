@@ -32,6 +32,7 @@ void AddSimulateCommand(CLI::App& app) {
     std::string predictor = "idm";
     std::string out;
     int threads = 0;
+    bool no_replans = false;
     bool replace = false;
     bool quiet = false;
   };
@@ -59,12 +60,20 @@ void AddSimulateCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--predictor", args->predictor, "Predictor: cv, idm (or a registered prefix:arg)")
       ->capture_default_str();
+  cmd->add_option("--ego-noise", args->sim.ego_noise.scale,
+                  "Perturb the robot's own driving by this scale (OU noise on its executed plan;\n"
+                  "1 = the default model, 0 = off): data for training predictors")
+      ->capture_default_str();
+  cmd->add_flag("--no-replans", args->no_replans,
+                "Store no replans (states, map, measures and provenance only): training data,\n"
+                "~30x smaller, nothing for score to score");
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Deployment store to write (.db)")->required();
   cmd->add_flag("--replace", args->replace, "Re-simulate scenes already in the store");
   cmd->add_flag("--quiet", args->quiet, "Do not print the per-template summary");
   cmd->callback([args] {
+    args->sim.log_replans = !args->no_replans;
     if (const auto why = args->suite.Validate(); !why.empty()) throw UsageError("simulate: " + why);
     if (const auto why = args->sim.ValidateFor(args->suite.dt_s); !why.empty())
       throw UsageError("simulate: " + why);
@@ -79,7 +88,18 @@ void AddSimulateCommand(CLI::App& app) {
 
     auto store = DeploymentStore::Open(args->out, DeploymentStore::Mode::kCreate);
     // A resumed run must continue the same experiment: the scenes already there
-    // must have been simulated with this predictor and behaviour.
+    // must have been simulated with this predictor, behaviour, ego noise and
+    // replan logging (the provenance keys SimulateScenario writes; a key it
+    // leaves out means the default).
+    const std::vector<std::pair<std::string, std::string>> wanted = {
+        {"predictor", predictor_name},
+        {"behavior", args->suite.behavior},
+        {"ego_noise",
+         args->sim.ego_noise.enabled() ? fmt::format("{}", args->sim.ego_noise.scale) : "0"},
+        {"replans", args->sim.log_replans ? "logged" : "not logged"},
+    };
+    const std::map<std::string, std::string> absent_means = {{"ego_noise", "0"},
+                                                             {"replans", "logged"}};
     std::map<std::string, bool> have;
     for (const std::string& id : store.SceneIds()) have[id] = true;
     if (!args->replace) {
@@ -87,12 +107,21 @@ void AddSimulateCommand(CLI::App& app) {
         const Scenario s = MakeScenario(args->suite, i);
         if (!have.count(s.id)) continue;
         const Deployment d = store.GetScene(s.id);
-        const std::string p = ProvenanceOf(d, "predictor"), b = ProvenanceOf(d, "behavior");
-        if (p != predictor_name || b != args->suite.behavior)
+        std::string stored_list, wanted_list;
+        bool same = true;
+        for (const auto& [key, value] : wanted) {
+          std::string stored = ProvenanceOf(d, key);
+          if (stored.empty() && absent_means.count(key)) stored = absent_means.at(key);
+          same = same && stored == value;
+          const std::string sep = stored_list.empty() ? "" : ", ";
+          stored_list += fmt::format("{}{} \"{}\"", sep, key, stored);
+          wanted_list += fmt::format("{}{} \"{}\"", sep, key, value);
+        }
+        if (!same)
           throw InvalidInput(fmt::format(
-              "{}: scene \"{}\" was simulated with predictor \"{}\" and behavior \"{}\", not "
-              "\"{}\" and \"{}\": write to another --out, or pass --replace",
-              args->out, s.id, p, b, predictor_name, args->suite.behavior));
+              "{}: scene \"{}\" was simulated with {}, not {}: write to another --out, or pass "
+              "--replace",
+              args->out, s.id, stored_list, wanted_list));
         break;  // one check is enough: a store is written by one configuration
       }
     }

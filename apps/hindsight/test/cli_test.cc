@@ -673,5 +673,59 @@ TEST_F(CliTest, CompareListsTheScenesOnlyOneMetricFlags) {
   ExpectOneLineError(Run({"compare", "s.csv", "--only", "grm"}), kUsageError, {"A-B"});
 }
 
+// ---------------------------------------------------------------------------
+// simulate: source training data (--ego-noise, --no-replans).
+
+TEST_F(CliTest, SimulateWritesSourceTrainingDataWithEgoNoiseAndNoReplans) {
+  const std::vector<std::string> base = {
+      "simulate",   "--behavior", "source", "--predictor", "cv",        "--scenes", "6",
+      "--duration", "3",          "--seed", "7",           "--threads", "2"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  const std::vector<std::string> source =
+      with({"--ego-noise", "1", "--no-replans", "--out", "src.db"});
+  const RunResult r = RunOk(source);
+  EXPECT_THAT(r.err, HasSubstr("6 scenes (6 simulated, 0 already in the store)"));
+  EXPECT_THAT(r.out, HasSubstr("with_collision"));  // the summary works without replans
+  const auto lines = Lines(RunOk({"export", "src.db"}).out);
+  ASSERT_EQ(lines.size(), 6u);
+  for (const auto& line : lines) {
+    const json scene = json::parse(line);
+    EXPECT_TRUE(scene.at("replans").empty()) << scene.at("scene");
+    EXPECT_EQ(scene.at("states").at("ego").size(), 61u);  // 3 s + the 3 s horizon, both ends
+    EXPECT_TRUE(scene.contains("closed_loop"));
+    const json& provenance = scene.at("provenance");
+    EXPECT_EQ(provenance.at("behavior"), "source");
+    EXPECT_EQ(provenance.at("predictor"), "cv");
+    EXPECT_EQ(provenance.at("ego_noise"), "1");
+    EXPECT_EQ(provenance.at("replans"), "not logged");
+  }
+  // The noise changes the robot's driving in the same scenes.
+  RunOk(with({"--no-replans", "--out", "plain.db", "--quiet"}));
+  const json noisy = json::parse(lines.at(0));
+  const json plain = json::parse(Lines(RunOk({"export", "plain.db"}).out).at(0));
+  EXPECT_EQ(noisy.at("scene"), plain.at("scene"));
+  EXPECT_FALSE(plain.at("provenance").contains("ego_noise"));
+  EXPECT_NE(noisy.at("states").at("ego"), plain.at("states").at("ego"));
+  EXPECT_EQ(noisy.at("states").at("ego").at(0), plain.at("states").at("ego").at(0));
+  // Resuming continues the same configuration; another one is refused.
+  EXPECT_THAT(RunOk(source).err, HasSubstr("0 simulated, 6 already in the store"));
+  ExpectOneLineError(Run(with({"--ego-noise", "0.5", "--no-replans", "--out", "src.db"})),
+                     kInvalidInput, {"ego_noise \"1\"", "ego_noise \"0.5\""});
+  ExpectOneLineError(Run(with({"--ego-noise", "1", "--out", "src.db"})), kInvalidInput,
+                     {"replans \"not logged\"", "replans \"logged\""});
+  ExpectOneLineError(Run(with({"--no-replans", "--out", "src.db"})), kInvalidInput,
+                     {"ego_noise \"0\""});
+  ExpectOneLineError(Run(with({"--ego-noise", "-1", "--out", "bad.db"})), kUsageError,
+                     {"ego_noise.scale = -1"});
+  EXPECT_FALSE(fs::exists(Path("bad.db")));
+  // There is nothing to score in such a store, and score says so by its counts.
+  EXPECT_THAT(RunOk({"score", "src.db", "--out", "s.csv", "--quiet"}).err,
+              HasSubstr("0 evaluations"));
+}
+
 }  // namespace
 }  // namespace hindsight
