@@ -6,6 +6,7 @@
 
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
+#include "learned/learned_predictor.h"
 
 int main(int argc, char** argv) {
   using namespace hindsight;
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
       "CoRL 2024), and compares them with ADE/FDE and TRFD.\n"
       "Exit codes: 0 ok, 1 I/O error, 2 usage error, 3 invalid input, 70 internal error."};
   app.require_subcommand(1);
+  learned::RegisterLearnedPredictors();  // "learned:<checkpoint>", "torchscript:<module>"
   app.set_version_flag("--version", "hindsight 0.1.0");
   cli::AddExampleCommand(app);
   cli::AddImportCommand(app);
@@ -24,6 +26,9 @@ int main(int argc, char** argv) {
   cli::AddCompareCommand(app);
   cli::AddSimulateCommand(app);
   cli::AddRenderCommand(app);
+  cli::AddTrainPredictorCommand(app);
+  cli::AddEvalPredictorCommand(app);
+  cli::AddFineTuneCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

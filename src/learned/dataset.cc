@@ -131,6 +131,16 @@ bool InValidationSplit(const std::string& id, double fraction, std::uint64_t see
   return static_cast<double>(h >> 11) * 0x1.0p-53 < fraction;
 }
 
+std::pair<Dataset, Dataset> SplitByScene(Dataset data, double fraction, std::uint64_t seed) {
+  std::pair<Dataset, Dataset> out;
+  for (const std::string& id : data.scenes)
+    (InValidationSplit(id, fraction, seed) ? out.second : out.first).scenes.push_back(id);
+  for (Sample& s : data.samples)
+    (InValidationSplit(s.scene, fraction, seed) ? out.second : out.first)
+        .samples.push_back(std::move(s));
+  return out;
+}
+
 Dataset LoadDataset(SceneSource& source, const SceneFilter& filter, const DatasetOptions& options,
                     int threads, const std::function<void(std::size_t, std::size_t)>& progress) {
   if (std::string e = options.Validate(); !e.empty()) ThrowInvalid("dataset options: {}", e);

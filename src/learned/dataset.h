@@ -62,6 +62,10 @@ struct Dataset {
 /// in the same split in every store, so a scene never moves between splits.
 bool InValidationSplit(const std::string& id, double fraction, std::uint64_t seed = 0);
 
+/// The scene-level split of `data`: (train, validation) by
+/// InValidationSplit(scene, fraction, seed); samples keep their order.
+std::pair<Dataset, Dataset> SplitByScene(Dataset data, double fraction, std::uint64_t seed = 0);
+
 /// Which scenes of a source to read.
 struct SceneFilter {
   enum class Split { kAll, kTrain, kValidation } split = Split::kAll;

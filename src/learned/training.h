@@ -41,7 +41,7 @@ struct LossWeights {
 /// Options of `hindsight train-predictor`.
 struct TrainOptions {
   ModelConfig model;
-  int epochs = 12;
+  int epochs = 16;
   int batch_size = 32;
   double lr = 1e-3;                ///< Adam; cosine-decayed per epoch to lr·final_lr_fraction
   double final_lr_fraction = 0.1;  ///< in (0, 1]
