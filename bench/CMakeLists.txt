@@ -6,9 +6,11 @@ set_target_properties(hindsight_score_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY 
 
 add_executable(hindsight_sim_bench sim_bench.cc)
 target_link_libraries(hindsight_sim_bench PRIVATE hindsight::sim benchmark::benchmark)
+target_include_directories(hindsight_sim_bench PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(hindsight_sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(hindsight_learned_bench learned_bench.cc)
 target_link_libraries(hindsight_learned_bench PRIVATE hindsight::learned hindsight::sim
                       hindsight::scenarios benchmark::benchmark)
+target_include_directories(hindsight_learned_bench PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(hindsight_learned_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

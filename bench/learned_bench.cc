@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <string>
 
+#include "bench/closed_loop_bench.h"
 #include "learned/dataset.h"
 #include "learned/learned_predictor.h"
 #include "learned/net.h"
@@ -70,22 +71,7 @@ void BM_LearnedPredict(benchmark::State& state) {
 BENCHMARK(BM_LearnedPredict)->Arg(1)->Arg(4)->Arg(10)->Unit(benchmark::kMillisecond);
 
 void BM_SimulateSceneLearned(benchmark::State& state) {
-  const auto predictor = MakeLearnedPredictorFactory(ModelPath())();
-  SuiteOptions suite;
-  suite.scenes = 6;
-  const Scenario scenario = MakeScenario(suite, static_cast<int>(state.range(0)));
-  double scene_s = 0.0, planner_s = 0.0;
-  int replans = 0;
-  for (auto _ : state) {
-    const SimulationResult r = SimulateScenario(scenario, *predictor);
-    benchmark::DoNotOptimize(r.log.replans.data());
-    scene_s += scenario.duration_s;
-    planner_s += r.planner_seconds;
-    replans += r.planner_calls;
-  }
-  state.SetLabel(scenario.template_name);
-  state.counters["scene_s_per_wall_s"] = benchmark::Counter(scene_s, benchmark::Counter::kIsRate);
-  state.counters["ms_per_replan"] = 1e3 * planner_s / std::max(1, replans);
+  bench::SimulateScene(state, *MakeLearnedPredictorFactory(ModelPath())());
 }
 BENCHMARK(BM_SimulateSceneLearned)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->Iterations(1);
 

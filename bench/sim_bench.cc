@@ -9,31 +9,14 @@
 
 #include <string>
 
+#include "bench/closed_loop_bench.h"
 #include "prediction/registry.h"
-#include "scenarios/scenarios.h"
-#include "sim/closed_loop.h"
 
 namespace hindsight {
 namespace {
 
 void BM_SimulateScene(benchmark::State& state, const std::string& predictor_spec) {
-  const auto predictor = MakePredictorFactory(predictor_spec)();
-  SuiteOptions suite;
-  suite.scenes = 6;
-  const int index = static_cast<int>(state.range(0));
-  const Scenario scenario = MakeScenario(suite, index);
-  double scene_s = 0.0, planner_s = 0.0;
-  int replans = 0;
-  for (auto _ : state) {
-    const SimulationResult r = SimulateScenario(scenario, *predictor);
-    benchmark::DoNotOptimize(r.log.replans.data());
-    scene_s += scenario.duration_s;
-    planner_s += r.planner_seconds;
-    replans += r.planner_calls;
-  }
-  state.SetLabel(scenario.template_name);
-  state.counters["scene_s_per_wall_s"] = benchmark::Counter(scene_s, benchmark::Counter::kIsRate);
-  state.counters["ms_per_replan"] = 1e3 * planner_s / std::max(1, replans);
+  bench::SimulateScene(state, *MakePredictorFactory(predictor_spec)());
 }
 
 BENCHMARK_CAPTURE(BM_SimulateScene, cv, std::string("cv"))

@@ -8,18 +8,8 @@
 # (override with OUT=dir). Rerunning resumes every step (stores keep their
 # scenes, training continues its checkpoint).
 set -euo pipefail
-repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$repo/scripts/setup.sh" default
-hs="$repo/build/default/bin/hindsight"
-out="${OUT:-$repo/out/learned}"
-mkdir -p "$out"
-cd "$out"
-run() {
-  echo "== hindsight $*"
-  local start=$SECONDS
-  "$hs" "$@"
-  echo "   ($((SECONDS - start)) s)"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/job.sh"
+job_start out/learned
 # Training data: the stand-in for nuScenes (a suite seed other than the deployment's).
 run simulate --behavior source --predictor cv --ego-noise 1 --no-replans --scenes 1000 --seed 7 \
   --quiet --out source.db

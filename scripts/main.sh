@@ -7,16 +7,9 @@
 # (override with OUT=dir). Rerunning resumes: scenes already in out/deploy.db
 # are kept (delete it to start over).
 set -euo pipefail
-repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$repo/scripts/setup.sh" default
-hs="$repo/build/default/bin/hindsight"
-out="${OUT:-$repo/out}"
-mkdir -p "$out/renders"
-cd "$out"
-run() {
-  echo "== hindsight $*"
-  "$hs" "$@"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/job.sh"
+job_start out
+mkdir -p renders
 run simulate --suite default --scenes 96 --predictor idm --out deploy.db
 run score deploy.db --out scores.csv --steps steps.csv --quiet
 run mine scores.csv --metric grm --top 20 --out failures.txt

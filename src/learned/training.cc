@@ -206,6 +206,16 @@ struct Loop {
   bool save_optimizer = true;
 };
 
+Loop LoopOf(const LoopOptions& o) {
+  Loop loop;
+  loop.epochs = o.epochs;
+  loop.batch_size = o.batch_size;
+  loop.grad_clip = o.grad_clip;
+  loop.seed = o.seed;
+  loop.loss = o.loss;
+  return loop;
+}
+
 void RunEpochs(PredictorNet& net, torch::optim::Adam& opt, const std::vector<Prepared>& train,
                const std::vector<Prepared>& val, Loop& loop, const std::string& out_path,
                const EpochCallback& on_epoch, bool show_progress, TrainReport* report) {
@@ -383,32 +393,28 @@ std::string LossWeights::ToString() const {
   return fmt::format("pred={},cls={},ec={},div={}", pred, cls, ec, div);
 }
 
-std::string TrainOptions::Validate() const {
-  if (std::string e = model.Validate(); !e.empty()) return "model." + e;
+std::string LoopOptions::Validate() const {
   if (epochs < 1 || epochs > 100000)
     return fmt::format("epochs = {}: must be in [1, 100000]", epochs);
   if (batch_size < 1 || batch_size > 65536)
     return fmt::format("batch_size = {}: must be in [1, 65536]", batch_size);
   if (!(lr > 0.0 && lr < 10.0)) return fmt::format("lr = {}: must be in (0, 10)", lr);
-  if (!(final_lr_fraction > 0.0 && final_lr_fraction <= 1.0))
-    return fmt::format("final_lr_fraction = {}: must be in (0, 1]", final_lr_fraction);
   if (!(grad_clip >= 0.0 && std::isfinite(grad_clip)))
     return fmt::format("grad_clip = {}: must be finite and >= 0", grad_clip);
   if (threads < 0) return fmt::format("threads = {}: must be >= 0", threads);
   return loss.Validate();
 }
 
+std::string TrainOptions::Validate() const {
+  if (std::string e = model.Validate(); !e.empty()) return "model." + e;
+  if (!(final_lr_fraction > 0.0 && final_lr_fraction <= 1.0))
+    return fmt::format("final_lr_fraction = {}: must be in (0, 1]", final_lr_fraction);
+  return LoopOptions::Validate();
+}
+
 std::string FineTuneOptions::Validate() const {
-  if (epochs < 1 || epochs > 100000)
-    return fmt::format("epochs = {}: must be in [1, 100000]", epochs);
-  if (batch_size < 1 || batch_size > 65536)
-    return fmt::format("batch_size = {}: must be in [1, 65536]", batch_size);
-  if (!(lr > 0.0 && lr < 10.0)) return fmt::format("lr = {}: must be in (0, 10)", lr);
-  if (!(grad_clip >= 0.0 && std::isfinite(grad_clip)))
-    return fmt::format("grad_clip = {}: must be finite and >= 0", grad_clip);
-  if (threads < 0) return fmt::format("threads = {}: must be >= 0", threads);
   if (unfreeze.empty()) return "unfreeze = \"\": must name at least one group";
-  return loss.Validate();
+  return LoopOptions::Validate();
 }
 
 TrainReport TrainPredictor(const Dataset& train, const Dataset& val, const TrainOptions& options,
@@ -423,12 +429,7 @@ TrainReport TrainPredictor(const Dataset& train, const Dataset& val, const Train
   torch::manual_seed(options.seed);
   PredictorNet net(options.model);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(options.lr));
-  Loop loop;
-  loop.epochs = options.epochs;
-  loop.batch_size = options.batch_size;
-  loop.grad_clip = options.grad_clip;
-  loop.seed = options.seed;
-  loop.loss = options.loss;
+  Loop loop = LoopOf(options);
   const double lr = options.lr, f = options.final_lr_fraction;
   const int E = options.epochs;
   loop.lr = [=](int e) {
@@ -485,12 +486,7 @@ TrainReport FineTune(const std::string& base_path, const Dataset& data, const Da
     if (p.requires_grad()) params.push_back(p);
   torch::manual_seed(options.seed);
   torch::optim::Adam opt(params, torch::optim::AdamOptions(options.lr));
-  Loop loop;
-  loop.epochs = options.epochs;
-  loop.batch_size = options.batch_size;
-  loop.grad_clip = options.grad_clip;
-  loop.seed = options.seed;
-  loop.loss = options.loss;
+  Loop loop = LoopOf(options);
   loop.lr = [lr = options.lr](int) { return lr; };
   loop.save_optimizer = false;
   loop.meta = nlohmann::json{{"kind", "finetune"},

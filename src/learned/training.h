@@ -38,34 +38,40 @@ struct LossWeights {
   std::string ToString() const;
 };
 
-/// Options of `hindsight train-predictor`.
-struct TrainOptions {
-  ModelConfig model;
+/// What training and fine-tuning share: the optimisation loop.
+struct LoopOptions {
   int epochs = 16;
-  int batch_size = 32;
-  double lr = 1e-3;                ///< Adam; cosine-decayed per epoch to lr·final_lr_fraction
-  double final_lr_fraction = 0.1;  ///< in (0, 1]
-  double grad_clip = 5.0;          ///< max gradient norm (0 = none)
-  std::uint64_t seed = 1;          ///< weights' initialisation and shuffling
+  int batch_size = 32;     ///< scenes per batch
+  double lr = 1e-3;        ///< Adam learning rate
+  double grad_clip = 5.0;  ///< max gradient norm (0 = none)
+  std::uint64_t seed = 1;  ///< initial weights (training) and shuffling
   LossWeights loss;
-  bool resume = false;  ///< continue from the checkpoint at the output path, if there
-  int threads = 0;      ///< featurisation workers (training itself uses one torch thread)
+  int threads = 0;  ///< featurisation workers (training itself uses one torch thread)
+  /// Empty when valid, else "epochs = 0: must be in [1, 100000]".
   std::string Validate() const;
 };
 
-/// Options of `hindsight finetune`.
-struct FineTuneOptions {
+/// Options of `hindsight train-predictor`: lr cosine-decayed per epoch to
+/// lr·final_lr_fraction.
+struct TrainOptions : LoopOptions {
+  ModelConfig model;
+  double final_lr_fraction = 0.1;  ///< in (0, 1]
+  bool resume = false;             ///< continue from the checkpoint at the output path, if there
+  std::string Validate() const;
+};
+
+/// Options of `hindsight finetune`: the paper's defaults (25 epochs, constant
+/// lr 5e-5, prediction loss only).
+struct FineTuneOptions : LoopOptions {
+  FineTuneOptions() {
+    epochs = 25;
+    lr = 5e-5;
+    loss = LossWeights::Parse("pred");
+  }
   /// Parameter groups that train, comma-separated (the rest are frozen):
   /// decoder-last-half, decoder-last, decoder, mode-head, interaction,
   /// encoders, all. See ParameterGroups.
   std::string unfreeze = "decoder-last-half";
-  int epochs = 25;
-  int batch_size = 32;
-  double lr = 5e-5;  ///< constant (the paper)
-  double grad_clip = 5.0;
-  std::uint64_t seed = 1;
-  LossWeights loss = LossWeights::Parse("pred");
-  int threads = 0;
   std::string Validate() const;
 };
 

@@ -12,11 +12,7 @@
 namespace hindsight::learned {
 namespace {
 
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          (name + "." + std::to_string(::getpid()) + ".pt"))
-      .string();
-}
+using testing::TempPath;
 
 struct Features {
   std::vector<SceneFeatures> scenes;

@@ -2,6 +2,9 @@
 // closed-loop scenes (cv predictor, source drivers) turned into samples.
 #pragma once
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,13 @@ inline Dataset SimulatedDataset(int scenes, int first_scene = 0) {
     for (Sample& s : BuildSamples(log, DatasetOptions{})) data.samples.push_back(std::move(s));
   }
   return data;
+}
+
+/// A path for `name` in the temporary directory, unique to this process.
+inline std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          (name + "." + std::to_string(::getpid()) + ".pt"))
+      .string();
 }
 
 /// A model small enough to train in a test.
