@@ -1,6 +1,7 @@
 // Plain value types shared by every module.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -29,6 +30,14 @@ struct BoxSize {
   double length_m = 0.0;
   double width_m = 0.0;
 };
+
+/// The number of steps of `dt_s` in `period_s` when the period is a whole
+/// multiple of the step (within 1e-9 relative), else -1.
+inline int WholeSteps(double period_s, double dt_s) {
+  const double n = period_s / dt_s;
+  const double rounded = std::round(n);
+  return std::abs(n - rounded) < 1e-9 * std::max(1.0, n) ? static_cast<int>(rounded) : -1;
+}
 
 /// Wraps an angle to (-pi, pi].
 inline double WrapAngle(double angle_rad) {

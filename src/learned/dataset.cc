@@ -9,16 +9,10 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/types.h"
 
 namespace hindsight::learned {
 namespace {
-
-// Steps per `period_s` when it is a whole multiple of `dt_s`, else -1.
-int WholeSteps(double period_s, double dt_s) {
-  const double n = period_s / dt_s;
-  const double rounded = std::round(n);
-  return std::abs(n - rounded) < 1e-9 * std::max(1.0, n) ? static_cast<int>(rounded) : -1;
-}
 
 // The track of agent `index` of `log` at `step`: rows max(0, step - history)
 // .. step with their observed flags.

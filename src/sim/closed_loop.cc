@@ -8,19 +8,13 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/types.h"
 #include "geometry/box.h"
 #include "metrics/trfd.h"
 #include "reward/tpp.h"
 
 namespace hindsight {
 namespace {
-
-// Steps per period, when `period_s` is a whole multiple of `dt_s` (within 1e-9).
-int WholeSteps(double period_s, double dt_s) {
-  const double n = period_s / dt_s;
-  const double rounded = std::round(n);
-  return std::abs(n - rounded) < 1e-9 * std::max(1.0, n) ? static_cast<int>(rounded) : -1;
-}
 
 // The ego's route as the planner's reference: the lanes from the one the ego
 // is in onwards. The ego stays on its planned route while it is within its
