@@ -1,8 +1,10 @@
 add_executable(hindsight main.cc cli.cc commands_data.cc commands_score.cc commands_sim.cc
-                         commands_render.cc commands_learn.cc)
+                         commands_render.cc commands_learn.cc commands_genplan.cc
+                         commands_socialnav.cc commands_perception.cc)
 target_include_directories(hindsight PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hindsight PRIVATE hindsight::io hindsight::scoring hindsight::experiments
                                         hindsight::sim hindsight::report hindsight::prediction hindsight::learned
+                                        hindsight::navstudy hindsight::genplan
                                         CLI11::CLI11)
 set_target_properties(hindsight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

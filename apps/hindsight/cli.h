@@ -60,5 +60,9 @@ void AddRenderCommand(CLI::App& app);
 void AddTrainPredictorCommand(CLI::App& app);
 void AddEvalPredictorCommand(CLI::App& app);
 void AddFineTuneCommand(CLI::App& app);
+void AddTrainVqVaeCommand(CLI::App& app);
+void AddTrainCvaeCommand(CLI::App& app);
+void AddSocialNavCommand(CLI::App& app);
+void AddPerceptionCommand(CLI::App& app);
 
 }  // namespace hindsight::cli

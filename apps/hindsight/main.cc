@@ -6,7 +6,9 @@
 
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
+#include "genplan/register.h"
 #include "learned/learned_predictor.h"
+#include "socialnav/register.h"
 
 int main(int argc, char** argv) {
   using namespace hindsight;
@@ -17,6 +19,8 @@ int main(int argc, char** argv) {
       "Exit codes: 0 ok, 1 I/O error, 2 usage error, 3 invalid input, 70 internal error."};
   app.require_subcommand(1);
   learned::RegisterLearnedPredictors();  // "learned:<checkpoint>", "torchscript:<module>"
+  socialnav::RegisterRuleSamplers();     // "socialnav-rules", "perception-rules"
+  genplan::RegisterLearnedSamplers();    // "vqvae:<checkpoint>", "cvae:<checkpoint>"
   app.set_version_flag("--version", "hindsight 0.1.0");
   cli::AddExampleCommand(app);
   cli::AddImportCommand(app);
@@ -29,6 +33,10 @@ int main(int argc, char** argv) {
   cli::AddTrainPredictorCommand(app);
   cli::AddEvalPredictorCommand(app);
   cli::AddFineTuneCommand(app);
+  cli::AddTrainVqVaeCommand(app);
+  cli::AddTrainCvaeCommand(app);
+  cli::AddSocialNavCommand(app);
+  cli::AddPerceptionCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

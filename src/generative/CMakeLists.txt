@@ -3,6 +3,7 @@
 # Bayes conditional, generalized regret. Plain C++: learned samplers (VQ-VAE,
 # CVAE, LibTorch) implement JointSampler in their own module.
 hindsight_module(NAME generative
-  SOURCES sampler.cc kde.cc generalized_regret.cc
+  SOURCES sampler.cc kde.cc generalized_regret.cc sampler_registry.cc
   DEPS hindsight::core hindsight::metrics
-  TESTS test/sampler_test.cc test/kde_test.cc test/generalized_regret_test.cc)
+  TESTS test/sampler_test.cc test/kde_test.cc test/generalized_regret_test.cc
+        test/sampler_registry_test.cc)

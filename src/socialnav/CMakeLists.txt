@@ -4,7 +4,7 @@
 # its demonstrator; both generators are JointSamplers of generative/; real
 # tracks (tracks/) placed into the scene.
 hindsight_module(NAME socialnav
-  SOURCES kinematics.cc world.cc rule_based.cc perception.cc real_tracks.cc
+  SOURCES kinematics.cc world.cc rule_based.cc perception.cc real_tracks.cc register.cc
   DEPS hindsight::generative hindsight::tracks hindsight::dynamics hindsight::core
   TESTS test/kinematics_test.cc test/world_test.cc test/rule_based_test.cc
         test/perception_test.cc test/regret_on_generators_test.cc

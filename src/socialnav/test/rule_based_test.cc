@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "core/test/error_of.h"
+#include "generative/sampler_registry.h"
+#include "socialnav/register.h"
 
 namespace hindsight::socialnav {
 namespace {
@@ -349,6 +351,18 @@ TEST(ToJointSamplesTest, LaysOutRobotThenHumanPerStep) {
   d.human_headings_rad.pop_back();
   EXPECT_THAT(ErrorOf([&] { ToJointSamples({d}, world); }),
               HasSubstr("demos[0] has 6 robot and 5 human heading actions"));
+}
+
+TEST(RegisterRuleSamplersTest, NamesBothGeneratorsAndRefusesAnArgument) {
+  RegisterRuleSamplers();
+  EXPECT_EQ(MakeSampler("socialnav-rules")->name(), "socialnav_rules");
+  EXPECT_EQ(MakeSampler("perception-rules")->name(), "perception_rules");
+  try {
+    MakeSampler("socialnav-rules:x");
+    FAIL() << "an argument was accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_THAT(e.what(), HasSubstr("socialnav-rules takes no argument"));
+  }
 }
 
 }  // namespace

@@ -1,0 +1,8 @@
+#include "apps/hindsight/cli.h"
+
+namespace hindsight::cli {
+
+void AddTrainVqVaeCommand(CLI::App&) {}
+void AddTrainCvaeCommand(CLI::App&) {}
+
+}  // namespace hindsight::cli

@@ -1,0 +1,7 @@
+#include "genplan/register.h"
+
+namespace hindsight::genplan {
+
+void RegisterLearnedSamplers() {}
+
+}  // namespace hindsight::genplan

@@ -1,0 +1,1 @@
+#include "navstudy/format.h"
