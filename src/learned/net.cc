@@ -3,9 +3,13 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 #include "core/error.h"
 
@@ -109,12 +113,86 @@ NetOutput PredictorNetImpl::forward(const Batch& b) {
   return o;
 }
 
+void SaveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::string& path) {
+  const std::string tmp = fmt::format("{}.tmp.{}", path, ::getpid());
+  // Serialised to memory first: saved to a file name, torch names the zip's
+  // records after it (and the pid would make equal models differ in bytes).
+  std::ostringstream bytes;
+  try {
+    archive.save_to(bytes);
+  } catch (const c10::Error& e) {
+    throw IoError(
+        fmt::format("{}: cannot write the checkpoint ({})", path, e.what_without_backtrace()));
+  }
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    const std::string data = bytes.str();
+    out.write(data.data(), static_cast<std::streamsize>(data.size()));
+    out.close();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw IoError(fmt::format("{}: cannot write the checkpoint ({})", path,
+                                std::strerror(errno != 0 ? errno : EIO)));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw IoError(fmt::format("{}: cannot write the checkpoint ({})", path, ec.message()));
+  }
+}
+
+void LoadArchive(const std::string& path, const std::string& what,
+                 torch::serialize::InputArchive* archive) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw IoError(fmt::format("{}: no such model file", path));
+  try {
+    archive->load_from(path);
+  } catch (const c10::Error& e) {
+    ThrowInvalid("{}: not a {} ({})", path, what, e.what_without_backtrace());
+  }
+}
+
+std::string ReadArchiveString(torch::serialize::InputArchive& archive, const std::string& key,
+                              const std::string& path, const std::string& what) {
+  c10::IValue v;
+  if (!archive.try_read(key, v) || !v.isString())
+    ThrowInvalid("{}: not a {} (no \"{}\" entry)", path, what, key);
+  return v.toStringRef();
+}
+
+std::int64_t ReadArchiveInt(torch::serialize::InputArchive& archive, const std::string& key,
+                            const std::string& path, const std::string& what) {
+  c10::IValue v;
+  if (!archive.try_read(key, v) || !v.isInt())
+    ThrowInvalid("{}: not a {} (no \"{}\" entry)", path, what, key);
+  return v.toInt();
+}
+
+void LoadModuleWeights(torch::serialize::InputArchive& archive, const std::string& key,
+                       torch::nn::Module& module, const std::string& path) {
+  std::map<std::string, std::vector<std::int64_t>> shapes;
+  for (const auto& p : module.named_parameters()) shapes[p.key()] = p.value().sizes().vec();
+  torch::serialize::InputArchive weights;
+  if (!archive.try_read(key, weights)) ThrowInvalid("{}: no \"{}\" weights", path, key);
+  try {
+    module.load(weights);
+  } catch (const c10::Error& e) {
+    ThrowInvalid("{}: the weights do not fit its config ({})", path, e.what_without_backtrace());
+  }
+  for (const auto& p : module.named_parameters())
+    if (p.value().sizes().vec() != shapes[p.key()])
+      ThrowInvalid("{}: weight \"{}\" has shape {}, its config needs {}", path, p.key(),
+                   fmt::join(p.value().sizes().vec(), "x"), fmt::join(shapes[p.key()], "x"));
+}
+
 void SaveCheckpoint(const std::string& path, PredictorNet& net, int epochs_done,
                     const std::string& history_json, const std::string& meta_json,
                     torch::optim::Optimizer* optimizer) {
-  const std::string tmp = fmt::format("{}.tmp.{}", path, ::getpid());
+  torch::serialize::OutputArchive ar;
   try {
-    torch::serialize::OutputArchive ar;
     ar.write("format", c10::IValue(std::string(kCheckpointFormat)));
     ar.write("config", c10::IValue(net->config().ToJson()));
     ar.write("epochs_done", c10::IValue(static_cast<std::int64_t>(epochs_done)));
@@ -128,64 +206,32 @@ void SaveCheckpoint(const std::string& path, PredictorNet& net, int epochs_done,
       optimizer->save(opt);
       ar.write("optimizer", opt);
     }
-    ar.save_to(tmp);
   } catch (const c10::Error& e) {
-    std::remove(tmp.c_str());
     throw IoError(
         fmt::format("{}: cannot write the checkpoint ({})", path, e.what_without_backtrace()));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw IoError(fmt::format("{}: cannot write the checkpoint ({})", path, ec.message()));
-  }
+  SaveArchiveAtomically(ar, path);
 }
 
 Checkpoint LoadCheckpoint(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw IoError(fmt::format("{}: no such model file", path));
+  constexpr const char* kWhat = "hindsight predictor checkpoint";
   torch::serialize::InputArchive ar;
-  try {
-    ar.load_from(path);
-  } catch (const c10::Error& e) {
-    ThrowInvalid("{}: not a hindsight predictor checkpoint ({})", path, e.what_without_backtrace());
-  }
-  auto read_string = [&](const char* key) {
-    c10::IValue v;
-    if (!ar.try_read(key, v) || !v.isString())
-      ThrowInvalid("{}: not a hindsight predictor checkpoint (no \"{}\" entry)", path, key);
-    return v.toStringRef();
-  };
-  if (const std::string format = read_string("format"); format != kCheckpointFormat)
+  LoadArchive(path, kWhat, &ar);
+  if (const std::string format = ReadArchiveString(ar, "format", path, kWhat);
+      format != kCheckpointFormat)
     ThrowInvalid("{}: format \"{}\": expected \"{}\"", path, format, kCheckpointFormat);
   Checkpoint c;
   try {
-    c.config = ModelConfig::FromJson(read_string("config"));
+    c.config = ModelConfig::FromJson(ReadArchiveString(ar, "config", path, kWhat));
   } catch (const InvalidInput& e) {
+    if (std::string(e.what()).rfind(path, 0) == 0) throw;
     ThrowInvalid("{}: {}", path, e.what());
   }
-  c.history_json = read_string("history");
-  c.meta_json = read_string("meta");
-  c10::IValue epochs;
-  if (!ar.try_read("epochs_done", epochs) || !epochs.isInt())
-    ThrowInvalid("{}: not a hindsight predictor checkpoint (no \"epochs_done\" entry)", path);
-  c.epochs_done = static_cast<int>(epochs.toInt());
+  c.history_json = ReadArchiveString(ar, "history", path, kWhat);
+  c.meta_json = ReadArchiveString(ar, "meta", path, kWhat);
+  c.epochs_done = static_cast<int>(ReadArchiveInt(ar, "epochs_done", path, kWhat));
   c.net = PredictorNet(c.config);
-  std::map<std::string, std::vector<std::int64_t>> shapes;
-  for (const auto& p : c.net->named_parameters()) shapes[p.key()] = p.value().sizes().vec();
-  torch::serialize::InputArchive model;
-  if (!ar.try_read("model", model)) ThrowInvalid("{}: no \"model\" weights", path);
-  try {
-    c.net->load(model);
-  } catch (const c10::Error& e) {
-    ThrowInvalid("{}: the weights do not fit its config ({})", path, e.what_without_backtrace());
-  }
-  for (const auto& p : c.net->named_parameters())
-    if (p.value().sizes().vec() != shapes[p.key()])
-      ThrowInvalid("{}: weight \"{}\" has shape {}, its config needs {}", path, p.key(),
-                   fmt::join(p.value().sizes().vec(), "x"), fmt::join(shapes[p.key()], "x"));
+  LoadModuleWeights(ar, "model", *c.net, path);
   c.has_optimizer = ar.try_read("optimizer", c.optimizer);
   return c;
 }

@@ -13,6 +13,7 @@
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -87,5 +88,40 @@ Batch Collate(const std::vector<const SceneFeatures*>& scenes,
 /// Calls torch::set_num_threads(1) and limits OpenBLAS to one thread (the
 /// machine's rule: parallelise across scenes, not inside one).
 void UseOneTorchThread();
+
+// Generic checkpoint helpers (any torch::nn::Module; also used by genplan/'s
+// VQ-VAE and CVAE planners). `what` names the kind of file in messages, e.g.
+// "hindsight predictor checkpoint".
+
+/// Writes `archive` to `path` atomically: to the temporary file
+/// "<path>.tmp.<pid>" in the same directory, then renamed over `path` (the
+/// temporary is removed on failure). The bytes depend only on the archive's
+/// content (not on the path or the process), so equal models give equal
+/// files. Throws IoError "<path>: cannot write the checkpoint (<reason>)".
+void SaveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::string& path);
+
+/// Reads the torch archive at `path` into `*archive`. Throws IoError "<path>:
+/// no such model file" when `path` is not a regular file, InvalidInput
+/// "<path>: not a <what> (<torch's reason>)" when torch cannot read it
+/// (garbage, a truncated file).
+void LoadArchive(const std::string& path, const std::string& what,
+                 torch::serialize::InputArchive* archive);
+
+/// The string entry `key` of `archive`. Throws InvalidInput "<path>: not a
+/// <what> (no "<key>" entry)" when it is absent or not a string.
+std::string ReadArchiveString(torch::serialize::InputArchive& archive, const std::string& key,
+                              const std::string& path, const std::string& what);
+
+/// The integer entry `key` of `archive` (throws like ReadArchiveString).
+std::int64_t ReadArchiveInt(torch::serialize::InputArchive& archive, const std::string& key,
+                            const std::string& path, const std::string& what);
+
+/// Loads `module`'s weights from the sub-archive `key` of `archive` and checks
+/// that every parameter kept the shape `module` was built with (torch's load
+/// would silently take the file's shapes). Throws InvalidInput "<path>: no
+/// "<key>" weights", "<path>: the weights do not fit its config (...)" or
+/// "<path>: weight "<name>" has shape AxB, its config needs CxD".
+void LoadModuleWeights(torch::serialize::InputArchive& archive, const std::string& key,
+                       torch::nn::Module& module, const std::string& path);
 
 }  // namespace hindsight::learned
