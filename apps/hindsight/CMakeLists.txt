@@ -24,6 +24,7 @@ if(HINDSIGHT_BUILD_TESTS)
   hindsight_cli_test(hindsight_cli_test test/cli_test.cc)                # every command
   hindsight_cli_test(hindsight_render_cli_test test/render_cli_test.cc)  # render
   hindsight_cli_test(hindsight_learn_cli_test test/learn_cli_test.cc)    # train / eval / finetune
+  hindsight_cli_test(hindsight_socialnav_cli_test test/socialnav_cli_test.cc)  # socialnav
   hindsight_cli_test(hindsight_perception_cli_test test/perception_cli_test.cc)  # perception
   hindsight_cli_test(hindsight_genplan_cli_test test/genplan_cli_test.cc)  # train-vqvae / train-cvae
 endif()
