@@ -154,17 +154,20 @@ std::vector<tracks::TrackFile> ResolveTrackInputs(
   for (const fs::path& input : inputs) {
     std::error_code ec;
     if (fs::is_directory(input, ec)) {
+      // The data layout's dataset folders (citr/, eth_ucy/) are searched from
+      // their parent, so that their files get the same relative paths (and so
+      // ids, seeds and sources) as when the whole data folder is given; and
       // FindTrackFiles takes *.txt as ETH/UCY only inside a folder named
-      // eth_ucy below the one searched: an eth_ucy folder itself is searched
-      // from its parent.
+      // eth_ucy below the one searched.
       fs::path folder = input;
       if (folder.filename().empty()) folder = folder.parent_path();  // "eth_ucy/"
-      const bool eth_ucy = folder.filename() == "eth_ucy";
-      const fs::path searched = eth_ucy ? fs::absolute(folder).parent_path() : folder;
+      const std::string name = folder.filename().string();
+      const bool dataset = name == "citr" || name == "eth_ucy";
+      const fs::path searched = dataset ? fs::absolute(folder).parent_path() : folder;
       std::size_t found = 0;
       for (tracks::TrackFile& f : tracks::FindTrackFiles(searched)) {
         if (f.kind == tracks::TrackFileKind::kCitrVehicle) continue;
-        if (eth_ucy && !f.relative_path.starts_with("eth_ucy/")) continue;
+        if (dataset && !f.relative_path.starts_with(name + "/")) continue;
         files.push_back(std::move(f));
         ++found;
       }

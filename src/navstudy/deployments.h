@@ -103,7 +103,11 @@ std::vector<DeploymentSetup> RandomSetups(int count, std::uint64_t study_seed,
                                           RobotGoalRule rule = RobotGoalRule::kUniform);
 
 /// The track files `inputs` name: a folder is searched (tracks::FindTrackFiles;
-/// its vehicle files are left out: they are not pedestrians), a file is taken
+/// its vehicle files are left out: they are not pedestrians; a folder named
+/// `citr` or `eth_ucy`, the data layout's dataset folders, is searched from
+/// its parent and keeps its own files, so that they are named as when the
+/// whole data folder is given), a folder without track files is an
+/// InvalidInput; a file is taken
 /// by its name (`*_traj_ped_filtered.csv`: CITR pedestrians; `*.txt`:
 /// ETH/UCY; relative path = the file name, source = "<parent folder>/<stem>"
 /// for ETH/UCY and the parent folder's name for CITR). Order: the inputs', a

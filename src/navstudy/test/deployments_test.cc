@@ -156,6 +156,11 @@ TEST_F(DeploymentsTest, ARealCitrTrackIsPlacedIntoTheSceneAndDeployed) {
   const std::vector<tracks::TrackFile> files = ResolveTrackInputs({dir_});
   ASSERT_EQ(files.size(), 1u);
   EXPECT_EQ(files[0].source, "citr");
+  // The citr folder itself names its files the same way.
+  const std::vector<tracks::TrackFile> from_citr = ResolveTrackInputs({dir_ / "citr"});
+  ASSERT_EQ(from_citr.size(), 1u);
+  EXPECT_EQ(from_citr[0].relative_path, files[0].relative_path);
+  EXPECT_EQ(from_citr[0].source, "citr");
   const RealSetups real = MakeRealSetups(files, {}, 1);
   ASSERT_EQ(real.files.size(), 1u);
   EXPECT_EQ(real.files[0].tracks, 2);
