@@ -138,13 +138,15 @@ struct StudyArgs {
   }
 };
 
-// The deployments `ids` names (every one when empty), in that order; an
-// unknown id is refused with some of the ids the store has.
+// The deployments `ids` names (every one when empty), in that order; a case
+// may be named without its "case-" prefix; an unknown id is refused with some
+// of the ids the store has.
 std::vector<SocialNavDeployment> LoadDeployments(const SocialNavStore& store,
                                                  const std::vector<std::string>& ids) {
   if (ids.empty()) return store.GetAll();
   std::vector<SocialNavDeployment> out;
-  for (const std::string& id : ids) {
+  for (std::string id : ids) {
+    if (!store.Has(id) && store.Has("case-" + id)) id = "case-" + id;  // a case by its name
     if (!store.Has(id)) {
       const std::vector<std::string> known = store.Ids();
       std::vector<std::string> shown;
@@ -400,7 +402,8 @@ void AddRender(CLI::App* parent) {
       "(coloured by the human goal they go to), the executed robot plan, the observed human,\n"
       "close proximity and the per-step GRM; several deployments side by side.");
   args->study.Add(cmd);
-  cmd->add_option("--scene,--scenes", args->scenes, "Deployment id(s), comma-separated")
+  cmd->add_option("--scene,--scenes", args->scenes,
+                  "Deployment id(s), comma-separated (a case also by its name: nominal)")
       ->required()
       ->delimiter(',');
   cmd->add_option("--out", args->out, "The figure (.svg)")->required();

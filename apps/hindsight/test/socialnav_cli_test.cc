@@ -137,7 +137,7 @@ TEST_F(SocialNavCliTest, SimulateAndScoreReplayBitForBit) {
 
 TEST_F(SocialNavCliTest, RenderDrawsTheChosenDeploymentsSideBySide) {
   const RunResult r = RunOk({"socialnav", "render", Shared("sn.db"), "--scene",
-                             "case-nominal,case-close-proximity", "--out", "fig.svg"});
+                             "case-nominal,close-proximity", "--out", "fig.svg"});
   EXPECT_THAT(r.err, HasSubstr("socialnav render: 2 deployment(s) to fig.svg"));
   const std::string svg = ReadFile(Path("fig.svg"));
   const auto xml = testing::CheckXml(svg);
