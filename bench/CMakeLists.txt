@@ -14,3 +14,8 @@ target_link_libraries(hindsight_learned_bench PRIVATE hindsight::learned hindsig
                       hindsight::scenarios benchmark::benchmark)
 target_include_directories(hindsight_learned_bench PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(hindsight_learned_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(hindsight_genplan_bench genplan_bench.cc)
+target_link_libraries(hindsight_genplan_bench PRIVATE hindsight::genplan benchmark::benchmark)
+target_include_directories(hindsight_genplan_bench PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(hindsight_genplan_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -28,8 +28,10 @@ class CvaeNetImpl : public torch::nn::Module {
   }
   // p(x | z, c): z [B, L], c [B, 1] -> Gaussian over [B, T].
   Gaussian Decode(const torch::Tensor& z, const torch::Tensor& c) {
-    return internal::GaussianFrom(decoder->forward(torch::cat({z, c}, 1)));
+    return Decode(torch::cat({z, c}, 1));
   }
+  // The same from the rows [z, c]: [B, L + 1].
+  Gaussian Decode(const torch::Tensor& zc) { return internal::GaussianFrom(decoder->forward(zc)); }
 
   torch::nn::Sequential encoder{nullptr}, decoder{nullptr};
 };
@@ -177,8 +179,11 @@ JointActionSamples CvaeSampler::DoSample(const SamplerContext& context, int num_
   const int L = impl_->config.latent_dim, T = impl_->config.horizon;
   std::vector<double> z(static_cast<std::size_t>(num_samples) * L);
   for (double& v : z) v = rng.Normal();
-  const auto c = torch::full({num_samples, 1}, Condition(bit));
-  const Gaussian g = impl_->net->Decode(internal::FloatTensor(z, {num_samples, L}), c);
+  const auto zc = torch::cat(
+      {internal::FloatTensor(z, {num_samples, L}), torch::full({num_samples, 1}, Condition(bit))},
+      1);
+  const Gaussian g = internal::DecodeInPasses(
+      [&](const torch::Tensor& rows) { return impl_->net->Decode(rows); }, zc);
   return SamplesFromOffsets(internal::SampleGaussian(g, rng), num_samples, T, robot_dims(), {},
                             {impl_->config.start_heading_rad});
 }

@@ -52,6 +52,19 @@ torch::Tensor KlToStandardNormal(const Gaussian& g) {
   return (0.5 * (g.mean.pow(2) + torch::exp(2.0 * g.log_std) - 1.0) - g.log_std).sum(1);
 }
 
+Gaussian DecodeInPasses(const std::function<Gaussian(const torch::Tensor&)>& decode,
+                        const torch::Tensor& input) {
+  const std::int64_t rows = input.size(0);
+  if (rows <= kDecodeRows) return decode(input);
+  std::vector<torch::Tensor> means, log_stds;
+  for (std::int64_t first = 0; first < rows; first += kDecodeRows) {
+    const Gaussian g = decode(input.slice(0, first, std::min(rows, first + kDecodeRows)));
+    means.push_back(g.mean);
+    log_stds.push_back(g.log_std);
+  }
+  return {torch::cat(means, 0), torch::cat(log_stds, 0)};
+}
+
 std::vector<double> SampleGaussian(const Gaussian& g, Rng& rng) {
   const std::vector<double> mean = ToDoubles(g.mean), log_std = ToDoubles(g.log_std);
   std::vector<double> out(mean.size());

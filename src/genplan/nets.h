@@ -58,6 +58,19 @@ torch::Tensor GaussianNll(const Gaussian& g, const torch::Tensor& x);
 /// KL(N(mean, diag(std²)) ‖ N(0, I)) summed over the D values: [B].
 torch::Tensor KlToStandardNormal(const Gaussian& g);
 
+/// Rows per decoder pass when sampling. Measured: a decoder pass over 500
+/// rows of 128 hidden units makes 256 KB activations, and glibc gave that
+/// memory back to the system after every call (trimming the heap top), so
+/// S = 500 cost 180 page faults per call and ran 4x slower per sample than S =
+/// 250; passes of 128 rows keep the working set below the trim threshold.
+inline constexpr std::int64_t kDecodeRows = 128;
+
+/// `decode` (a Gaussian head over [B, in] rows) applied to `input` in passes
+/// of kDecodeRows rows, concatenated: the same rows as one pass, bounded
+/// temporaries. Call under inference mode.
+Gaussian DecodeInPasses(const std::function<Gaussian(const torch::Tensor&)>& decode,
+                        const torch::Tensor& input);
+
 /// Draws from `g` ([B, D]) in double: value i (row-major) is mean_i +
 /// std_i · rng.Normal(), drawn in row-major order. Returns [B · D].
 std::vector<double> SampleGaussian(const Gaussian& g, Rng& rng);

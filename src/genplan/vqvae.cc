@@ -364,7 +364,9 @@ JointActionSamples VqVaeSampler::DoSample(const SamplerContext& context, int num
     for (int j = 0; j < d; ++j)
       z[static_cast<std::size_t>(s) * d + j] = impl_->codebook[k * d + j] + sigma * rng.Normal();
   }
-  const Gaussian g = impl_->net->Decode(internal::FloatTensor(z, {num_samples, d}));
+  const Gaussian g =
+      internal::DecodeInPasses([&](const torch::Tensor& rows) { return impl_->net->Decode(rows); },
+                               internal::FloatTensor(z, {num_samples, d}));
   return SamplesFromOffsets(internal::SampleGaussian(g, rng), num_samples, T, robot_dims(),
                             human_dims(), impl_->StartHeadings());
 }
