@@ -32,9 +32,13 @@
 // The Gaussian NLL (not a squared error) makes the decoder learn the data's
 // spread per step, which the KDE of generalized regret needs; the prior is
 // trained jointly on the codes the current encoder assigns.
-// Initialisation: the codebook is the k-means (kmeans.h) centroids of the
-// encoder outputs of the whole training set under the initial weights, so
-// each code starts as one cluster of trajectories, i.e. one joint outcome;
+// Initialisation: the encoder's last layer is rescaled (one scale for all
+// outputs, keeping their geometry) to outputs of RMS 0.5, inside tanh's
+// near-linear range; the codebook is the k-means (kmeans.h) centroids of the
+// encoder outputs of the whole training set, so each code starts as one
+// cluster of trajectories, i.e. one joint outcome. Schedule: the first
+// warmup_epochs train the decoder and the prior only; the encoder then learns
+// at encoder_lr_scale times the learning rate (VqVaeTrainOptions says why).
 // TrainVqVae measures the purity of the codes against the true outcomes.
 //
 // Sampling order (what replays): for S samples given (δ, g^R), one prior pass
@@ -103,21 +107,27 @@ struct VqVaeTrainOptions {
   TrainLoopOptions loop;
   double codebook_weight = 1.0;  ///< finite, >= 0
   /// β of the commitment loss; finite, >= 0. Larger than van den Oord et
-  /// al.'s 0.25: their reconstruction term is a squared error, ours a
-  /// Gaussian NLL whose gradient scales with 1/σ² (σ ≈ 0.05 rad), so the
-  /// straight-through gradient pulls the encoder outputs far from their code
-  /// unless the commitment balances it (measured on 2000 demos: β = 0.25
-  /// leaves them ~1 latent unit off, about half the code spacing, and codes
-  /// swap outcomes while training; β = 16 keeps them within ~0.1 and every
-  /// code pure).
+  /// al.'s 0.25, which balances a squared error: ours is a Gaussian NLL whose
+  /// gradient scales with 1/σ² (σ ≈ 0.05 rad), so the straight-through
+  /// gradient pulls the encoder outputs further from their code (measured,
+  /// 10 000 demos: 0.2-0.3 latent units at β = 0.25, ~0.1 at β = 16, codes
+  /// 1.2-1.6 apart; both kept every code pure with the slow encoder below,
+  /// the tighter margin is kept).
   double commitment_weight = 16.0;
   double prior_weight = 1.0;  ///< finite, > 0
   /// The encoder's learning rate relative to the rest; finite, in [0, 1].
+  /// Adam moves every encoder weight by about the learning rate per step
+  /// along the straight-through gradient, so at full rate the encoder outputs
+  /// jumped away from their codes and a rare outcome's code was absorbed by
+  /// a neighbour (measured, 10 000 demos, seeds 0-2: purity 0.965, 1.000,
+  /// 0.968); at 0.1 every seed stayed at 1.000.
   double encoder_lr_scale = 0.1;
   /// Epochs at the start that train the decoder and the prior only, on the
-  /// k-means codes (encoder and codebook frozen): straight-through gradients
-  /// from an untrained decoder would scramble the k-means clusters in the
-  /// first epoch (measured: codes of the rare outcomes die). In [0, 100000].
+  /// k-means codes (encoder and codebook frozen), so that the first
+  /// straight-through gradients come from a decoder that already knows the
+  /// codes. A safeguard: with the full-rate encoder it raised the purity
+  /// (seeds 0-2: 0.965, 0.966, 0.834 without it); with the slow encoder both
+  /// give 1.000. In [0, 100000].
   int warmup_epochs = 2;
   /// k-means++ restarts of the codebook initialisation; in [1, 1000].
   int kmeans_restarts = 8;
