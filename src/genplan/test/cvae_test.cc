@@ -98,7 +98,7 @@ TEST(CvaeSamplerTest, HasThePerceptionSamplersShape) {
   EXPECT_EQ(sampler.robot_dims()[0].name, "robot_heading_rad");
   EXPECT_TRUE(sampler.robot_dims()[0].is_angle);
   EXPECT_TRUE(sampler.human_dims().empty());
-  EXPECT_EQ(sampler.checkpoint().epochs_done, 30);
+  EXPECT_EQ(sampler.checkpoint().epochs_done, 40);
   EXPECT_THAT(sampler.checkpoint().meta_json, HasSubstr("\"trainer\":\"TrainCvae\""));
 }
 

@@ -59,8 +59,8 @@ inline const TrainedVqVae& SmallVqVae() {
   return *model;
 }
 
-/// The CVAE of the tests: 2000 demonstrations (seed 0), hidden 32, 30 epochs
-/// of 64 (0.5 s).
+/// The CVAE of the tests: 2000 demonstrations (seed 0), hidden 32, 40 epochs
+/// of 128 (0.6 s).
 struct TrainedCvae {
   CvaeTrainOptions options;
   CvaeTrainReport report;
@@ -73,8 +73,8 @@ inline const TrainedCvae& SmallCvae() {
     static TrainedCvae m;
     const socialnav::PerceptionWorld world;
     m.options.model.hidden = 32;
-    m.options.loop.epochs = 30;
-    m.options.loop.batch_size = 64;
+    m.options.loop.epochs = 40;
+    m.options.loop.batch_size = 128;
     m.report = TrainCvae(world.Generate(2000, 0), world, m.options, m.path);
     return &m;
   }();
