@@ -25,7 +25,8 @@ namespace hindsight {
 std::shared_ptr<const JointSampler> MakeSampler(const std::string& spec);
 
 /// Makes a sampler from the argument of a spec.
-using SamplerMaker = std::function<std::shared_ptr<const JointSampler>(const std::string& argument)>;
+using SamplerMaker =
+    std::function<std::shared_ptr<const JointSampler>(const std::string& argument)>;
 
 /// Registers the family "<prefix>:<argument>" (prefix non-empty, no ':';
 /// else InvalidInput). Registering again replaces the maker.

@@ -11,14 +11,13 @@ namespace {
 
 SpecRegistry<PredictorFactory>& TheRegistry() {
   static SpecRegistry<PredictorFactory> registry(
-      "predictor",
-      {{"cv",
-        [](const std::string&) -> PredictorFactory {
-          return [] { return std::make_unique<ConstantVelocityPredictor>(); };
-        }},
-       {"idm", [](const std::string&) -> PredictorFactory {
-          return [] { return std::make_unique<IdmRolloutPredictor>(); };
-        }}});
+      "predictor", {{"cv",
+                     [](const std::string&) -> PredictorFactory {
+                       return [] { return std::make_unique<ConstantVelocityPredictor>(); };
+                     }},
+                    {"idm", [](const std::string&) -> PredictorFactory {
+                       return [] { return std::make_unique<IdmRolloutPredictor>(); };
+                     }}});
   return registry;
 }
 

@@ -50,21 +50,23 @@ TEST(SamplerRegistryTest, MakesRegisteredFamiliesWithTheirArgument) {
 }
 
 TEST(SamplerRegistryTest, UnknownAndEmptySpecsNameWhatIsKnown) {
-  RegisterSampler("testknown", [](const std::string&) {
-    return std::make_shared<const ConstantSampler>(0.0);
-  });
-  EXPECT_THAT(ErrorOf([] { MakeSampler("nope:x.pt"); }), HasSubstr("unknown sampler \"nope:x.pt\""));
+  RegisterSampler("testknown",
+                  [](const std::string&) { return std::make_shared<const ConstantSampler>(0.0); });
+  EXPECT_THAT(ErrorOf([] { MakeSampler("nope:x.pt"); }),
+              HasSubstr("unknown sampler \"nope:x.pt\""));
   EXPECT_THAT(ErrorOf([] { MakeSampler("nope"); }), HasSubstr("testknown:<argument>"));
-  EXPECT_THAT(ErrorOf([] { MakeSampler(""); }), HasSubstr("sampler spec \"\": must name a sampler"));
+  EXPECT_THAT(ErrorOf([] { MakeSampler(""); }),
+              HasSubstr("sampler spec \"\": must name a sampler"));
   EXPECT_THAT(ErrorOf([] { RegisterSampler("a:b", nullptr); }), HasSubstr("must not contain ':'"));
   EXPECT_THAT(ErrorOf([] { RegisterSampler("", nullptr); }), HasSubstr("must not be empty"));
   EXPECT_THAT(ErrorOf([] { RegisterSampler("x", nullptr); }), HasSubstr("maker is empty"));
 }
 
 TEST(SamplerRegistryTest, AMakersErrorReachesTheCaller) {
-  RegisterSampler("testthrows", [](const std::string& argument) -> std::shared_ptr<const JointSampler> {
-    ThrowInvalid("no checkpoint '{}'", argument);
-  });
+  RegisterSampler("testthrows",
+                  [](const std::string& argument) -> std::shared_ptr<const JointSampler> {
+                    ThrowInvalid("no checkpoint '{}'", argument);
+                  });
   EXPECT_THAT(ErrorOf([] { MakeSampler("testthrows:m.pt"); }), HasSubstr("no checkpoint 'm.pt'"));
 }
 

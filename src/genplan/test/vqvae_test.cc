@@ -185,8 +185,9 @@ TEST(VqVaeSamplerTest, ReproducesTheDatasSpreadWithinAnOutcome) {
                                                         std::span(m.demos).first(500), 10, 9);
   for (std::size_t t = 0; t < s.data_human_rad.size(); ++t) {
     EXPECT_NEAR(s.model_human_rad[t], s.data_human_rad[t], 0.35 * s.data_human_rad[t]) << t;
-    if (t > 0)
+    if (t > 0) {
       EXPECT_NEAR(s.model_robot_rad[t], s.data_robot_rad[t], 0.35 * s.data_robot_rad[t]) << t;
+    }
   }
   EXPECT_LT(s.model_robot_rad[0], 0.02);  // the saturated first turn stays sharp
 }
