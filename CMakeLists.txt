@@ -12,6 +12,7 @@ endif()
 option(HINDSIGHT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(HINDSIGHT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HINDSIGHT_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(HINDSIGHT_BUILD_CLI "Build the hindsight command-line tool and its end-to-end tests" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -45,7 +46,9 @@ foreach(module core geometry map dynamics log reward metrics io scoring traffic 
                experiments)
   add_subdirectory(src/${module})
 endforeach()
-add_subdirectory(apps/hindsight)
+if(HINDSIGHT_BUILD_CLI)
+  add_subdirectory(apps/hindsight)
+endif()
 
 if(HINDSIGHT_BUILD_BENCH)
   find_package(benchmark REQUIRED)

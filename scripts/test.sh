@@ -4,7 +4,8 @@
 #   scripts/test.sh --sanitize  AddressSanitizer + UBSan build, every unit test again
 #                               (not the CLI end-to-end tests: the CLI binary links
 #                               LibTorch, whose start-up under ASan costs ~2 s per
-#                               run, ~150 runs; they run in the optimised pass)
+#                               run, ~150 runs; they run in the optimised pass, and
+#                               the asan preset does not build the CLI at all)
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 preset=default
