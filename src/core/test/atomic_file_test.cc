@@ -1,0 +1,44 @@
+#include "core/atomic_file.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+
+namespace hindsight {
+namespace {
+
+std::filesystem::path TempDir() {
+  auto d = std::filesystem::temp_directory_path() /
+           ("hindsight_atomic_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+TEST(AtomicFileTest, WritesAndReplacesWholeFiles) {
+  const auto dir = TempDir();
+  const std::string path = (dir / "a.txt").string();
+  WriteFileAtomically(path, "first version, longer than the second");
+  WriteFileAtomically(path, "second");
+  EXPECT_EQ(ReadWholeFile(path), "second");
+  // No temporary file is left behind.
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(AtomicFileTest, MissingFolderIsAnIoErrorNamingThePath) {
+  try {
+    WriteFileAtomically("/nonexistent-folder-hindsight/x.txt", "x");
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-folder-hindsight/x.txt"), std::string::npos);
+  }
+  EXPECT_THROW(ReadWholeFile("/nonexistent-folder-hindsight/x.txt"), IoError);
+}
+
+}  // namespace
+}  // namespace hindsight
