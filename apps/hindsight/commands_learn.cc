@@ -1,12 +1,16 @@
 // `hindsight train-predictor`, `eval-predictor`, `finetune`: the learned
 // ego-conditioned predictor (src/learned; docs/learned.md).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "apps/hindsight/cli.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/scene_sources.h"
@@ -72,6 +76,58 @@ std::vector<std::string> SceneList(const std::string& arg) {
   }
   if (ids.empty()) throw UsageError(fmt::format("--scenes \"{}\": no scene id", arg));
   return ids;
+}
+
+// One row of the eval-predictor table.
+struct EvalRow {
+  std::string predictor;
+  learned::OpenLoopErrors errors;
+};
+
+// The eval-predictor table as a file, CSV or JSON by the extension of `path`
+// (hindsight.openloop/1, docs/cli.md): NaN is an empty CSV field / JSON null,
+// numbers in their shortest round-trip form. Written atomically
+// (WriteFileAtomically). Throws IoError naming `path`.
+void WriteEvalTable(const std::string& path, const std::string& data, const std::string& split,
+                    const std::vector<EvalRow>& rows) {
+  constexpr const char* kFormat = "hindsight.openloop/1";
+  const std::vector<std::string> names = {"predictor", "K",        "humans",   "ADE_m",
+                                          "FDE_m",     "minADE_m", "minFDE_m", "ms_per_sample"};
+  auto numbers = [](const learned::OpenLoopErrors& e) {
+    return std::vector<double>{e.mean.ade_m, e.mean.fde_m, e.mean.min_ade_m, e.mean.min_fde_m,
+                               1e3 * e.seconds_per_sample};
+  };
+  std::string text;
+  if (std::filesystem::path(path).extension() == ".json") {
+    nlohmann::ordered_json doc = {{"format", kFormat}, {"data", data}, {"split", split}};
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const EvalRow& r : rows) {
+      nlohmann::ordered_json row = {
+          {names[0], r.predictor}, {names[1], r.errors.max_modes}, {names[2], r.errors.humans}};
+      const std::vector<double> v = numbers(r.errors);
+      for (std::size_t i = 0; i < v.size(); ++i)
+        row[names[3 + i]] =
+            std::isnan(v[i]) ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(v[i]);
+      list.push_back(std::move(row));
+    }
+    doc["rows"] = std::move(list);
+    text = doc.dump() + "\n";
+  } else {
+    auto field = [](const std::string& f) {  // RFC 4180 quoting
+      if (f.find_first_of(",\"\n") == std::string::npos) return f;
+      std::string q = "\"";
+      for (char c : f) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+      return q + "\"";
+    };
+    // data= is last: it takes the rest of the line (a path may hold spaces).
+    text = fmt::format("# {} split={} data={}\n{}\n", kFormat, split, data, fmt::join(names, ","));
+    for (const EvalRow& r : rows) {
+      text += fmt::format("{},{},{}", field(r.predictor), r.errors.max_modes, r.errors.humans);
+      for (double v : numbers(r.errors)) text += std::isnan(v) ? "," : fmt::format(",{}", v);
+      text += '\n';
+    }
+  }
+  WriteFileAtomically(path, text);
 }
 
 // A predictor spec, where a bare path to an existing .pt file means "learned:PATH".
@@ -152,7 +208,7 @@ void AddTrainPredictorCommand(CLI::App& app) {
 void AddEvalPredictorCommand(CLI::App& app) {
   struct Args {
     std::vector<std::string> models;
-    std::string data, split = "all", scenes;
+    std::string data, split = "all", scenes, out;
     double val_fraction = 0.1;
     std::uint64_t split_seed = 0;
     int threads = 0;
@@ -175,7 +231,9 @@ void AddEvalPredictorCommand(CLI::App& app) {
   cmd->add_option("--scenes", args->scenes, "Only these scenes: a file of ids or a comma list");
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
+  cmd->add_option("--out", args->out, "Also write the table: table.csv or table.json");
   cmd->callback([args] {
+    CheckOutputExtension("--out", args->out, {".csv", ".json"});
     learned::SceneFilter filter;
     if (args->split == "train") {
       filter.split = learned::SceneFilter::Split::kTrain;
@@ -194,6 +252,7 @@ void AddEvalPredictorCommand(CLI::App& app) {
     std::printf("eval-predictor: %s (%s split) %s\n", args->data.c_str(), args->split.c_str(),
                 Describe(data).c_str());
     std::vector<std::vector<std::string>> rows;
+    std::vector<EvalRow> results;
     for (std::size_t i = 0; i < factories.size(); ++i) {
       Progress progress("predict " + args->models[i], data.samples.size(), "samples");
       const learned::OpenLoopErrors e = learned::EvaluateOpenLoop(
@@ -202,9 +261,11 @@ void AddEvalPredictorCommand(CLI::App& app) {
       rows.push_back({args->models[i], std::to_string(e.max_modes), std::to_string(e.humans),
                       Cell(e.mean.ade_m, 3), Cell(e.mean.fde_m, 3), Cell(e.mean.min_ade_m, 3),
                       Cell(e.mean.min_fde_m, 3), Cell(1e3 * e.seconds_per_sample, 2)});
+      results.push_back({args->models[i], e});
     }
     PrintTable({"predictor", "K", "humans", "ADE_m", "FDE_m", "minADE_m", "minFDE_m", "ms/sample"},
                rows);
+    if (!args->out.empty()) WriteEvalTable(args->out, args->data, args->split, results);
   });
 }
 

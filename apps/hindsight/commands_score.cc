@@ -84,6 +84,10 @@ void AddScoreCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--exact", args->options.exact_reward,
                 "Use the slow float64 reference reward (no far-agent skipping)");
+  cmd->add_flag("--closed-loop", args->options.closed_loop,
+                "Also the scene's closed-loop measures as columns: collision_cost,\n"
+                "frames_in_collision, collision_severity, off_road_frames, progress_m,\n"
+                "min_separation_m (empty / NaN where the log has none)");
   cmd->add_option("--out", args->out, "Write the per-scene table: scores.csv or scores.json");
   cmd->add_option("--steps", args->steps, "Also write the per-replan table: steps.csv or .json");
   cmd->add_flag("--quiet", args->quiet, "Do not print the table");
@@ -108,8 +112,10 @@ void AddScoreCommand(CLI::App& app) {
       for (std::size_t i = 0; i < table.scenes.size(); ++i) {
         std::vector<std::string> row{table.scenes[i]};
         for (std::size_t c = 0; c < table.columns.size(); ++c) {
-          const bool integer =
-              table.columns[c] == columns::kReplans || table.columns[c] == columns::kTrfdFlag;
+          const std::string& name = table.columns[c];
+          const bool integer = name == columns::kReplans || name == columns::kTrfdFlag ||
+                               name == columns::kFramesInCollision ||
+                               name == columns::kOffRoadFrames;
           row.push_back(Cell(table.at(i, c), integer ? 0 : 4));
         }
         rows.push_back(std::move(row));

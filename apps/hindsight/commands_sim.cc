@@ -55,6 +55,10 @@ void AddSimulateCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--duration", args->suite.duration_s, "Scene length (s)")->capture_default_str();
   cmd->add_option("--dt", args->suite.dt_s, "Simulation step (s)")->capture_default_str();
+  cmd->add_option("--replicate", args->suite.replicate,
+                  "Traffic replicate: 0 = the scenes as drawn; R > 0 keeps each scene's map,\n"
+                  "vehicles and initial states and re-draws every driver's parameters")
+      ->capture_default_str();
   cmd->add_option("--replan-period", args->sim.replan_period_s,
                   "Time between replans (s), a multiple of --dt")
       ->capture_default_str();
@@ -88,18 +92,19 @@ void AddSimulateCommand(CLI::App& app) {
 
     auto store = DeploymentStore::Open(args->out, DeploymentStore::Mode::kCreate);
     // A resumed run must continue the same experiment: the scenes already there
-    // must have been simulated with this predictor, behaviour, ego noise and
-    // replan logging (the provenance keys SimulateScenario writes; a key it
-    // leaves out means the default).
+    // must have been simulated with this predictor, behaviour, replicate, ego
+    // noise and replan logging (the provenance keys SimulateScenario writes; a
+    // key it leaves out means the default).
     const std::vector<std::pair<std::string, std::string>> wanted = {
         {"predictor", predictor_name},
         {"behavior", args->suite.behavior},
+        {"replicate", fmt::format("{}", args->suite.replicate)},
         {"ego_noise",
          args->sim.ego_noise.enabled() ? fmt::format("{}", args->sim.ego_noise.scale) : "0"},
         {"replans", args->sim.log_replans ? "logged" : "not logged"},
     };
-    const std::map<std::string, std::string> absent_means = {{"ego_noise", "0"},
-                                                             {"replans", "logged"}};
+    const std::map<std::string, std::string> absent_means = {
+        {"replicate", "0"}, {"ego_noise", "0"}, {"replans", "logged"}};
     std::map<std::string, bool> have;
     for (const std::string& id : store.SceneIds()) have[id] = true;
     if (!args->replace) {

@@ -31,7 +31,9 @@ constexpr int kMaxHumans = 20;
 /// Smallest separating-axis gap between any two boxes at t = 0 (m).
 constexpr double kSpawnClearanceM = 1.0;
 /// Random streams of a scene seed: the layout (road, placement, speeds,
-/// roles) and the driver parameters (one sub-stream per human).
+/// roles) and the driver parameters (one sub-stream per human; replicates
+/// r > 0 one stream of it each, ReplicateParamsSeed). The header documents
+/// these values.
 constexpr std::uint64_t kLayoutStream = 1;
 constexpr std::uint64_t kParamsStream = 2;
 
@@ -658,11 +660,13 @@ void ThrowIfInvalid(const SuiteOptions& options) {
 Scenario Build(int template_index, std::string id, std::uint64_t scene_seed,
                const SuiteOptions& options) {
   Rng layout(DeriveSeed(scene_seed, kLayoutStream));
-  Scenario s = kTemplateFns[template_index](layout, options, DeriveSeed(scene_seed, kParamsStream));
+  Scenario s = kTemplateFns[template_index](layout, options,
+                                            ReplicateParamsSeed(scene_seed, options.replicate));
   s.id = std::move(id);
   s.seed = scene_seed;
   s.duration_s = options.duration_s;
   s.dt_s = options.dt_s;
+  s.replicate = options.replicate;
   return s;
 }
 
@@ -681,7 +685,15 @@ std::string SuiteOptions::Validate() const {
     return fmt::format("dt_s = {}: must be finite and > 0", dt_s);
   if (!(std::isfinite(duration_s) && duration_s >= dt_s))
     return fmt::format("duration_s = {}: must be finite and >= dt_s = {}", duration_s, dt_s);
+  if (replicate < 0) return fmt::format("replicate = {}: must be >= 0", replicate);
   return {};
+}
+
+std::uint64_t ReplicateParamsSeed(std::uint64_t scene_seed, int replicate) {
+  if (replicate < 0) ThrowInvalid("replicate = {}: must be >= 0", replicate);
+  const std::uint64_t params_seed = DeriveSeed(scene_seed, kParamsStream);
+  if (replicate == 0) return params_seed;
+  return DeriveSeed(params_seed, kReplicateStream + static_cast<std::uint64_t>(replicate));
 }
 
 std::vector<std::string> TemplateNames() {

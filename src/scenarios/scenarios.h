@@ -13,9 +13,17 @@
 // seed, so the same scene under "source" and "deployment" has the same
 // geometry and initial state and differs only in how its drivers behave.
 //
+// Replicates: replicate r > 0 of a scene keeps everything but the driver
+// parameters (the map, the ego, the agents with their sizes, routes, initial
+// states and roles) and re-draws every human's DriverParams from the same
+// behaviour distribution with the replicate's own seed (ReplicateParamsSeed).
+// The traffic model has no randomness of its own (it is all in the
+// DriverParams), so this is all a replicate changes: the same scene with
+// other drivers. Replicate 0 is the scene itself.
+//
 // Reproducible bit for bit: MakeScenario is a pure function of (options,
-// index); the scene's seed alone (with its template, behaviour, duration and
-// step) replays it through MakeScenarioFromSeed.
+// index); the scene's seed alone (with its template, behaviour, replicate,
+// duration and step) replays it through MakeScenarioFromSeed.
 #pragma once
 
 #include <cstdint>
@@ -39,6 +47,10 @@ struct SuiteOptions {
   std::string behavior = "deployment";  ///< a BehaviorDistribution name ("source", "deployment")
   double duration_s = 20.0;             ///< scene length (s), finite, >= dt_s
   double dt_s = 0.1;                    ///< simulation step (s), finite, > 0
+  /// Traffic replicate, >= 0: 0 = the scene as drawn; r > 0 re-draws every
+  /// human's driver parameters with ReplicateParamsSeed(scene seed, r),
+  /// keeping everything else.
+  int replicate = 0;
   /// Empty when valid, else a message naming the field, its value and the
   /// rule, e.g. `scenes = 0: must be >= 1`.
   std::string Validate() const;
@@ -63,7 +75,20 @@ struct Scenario {
   /// within 1 m of each other (separating-axis gap).
   std::vector<Vehicle> humans;
   std::string behavior;  ///< the behaviour distribution the parameters came from
+  int replicate = 0;     ///< the traffic replicate (SuiteOptions::replicate) of the parameters
 };
+
+/// The stream of the replicate seeds (ASCII "REPLICAT"): replicate r > 0
+/// draws from stream kReplicateStream + r of the scene's parameter seed.
+inline constexpr std::uint64_t kReplicateStream = 0x5245504C49434154ULL;
+
+/// The seed of the driver parameters of replicate `replicate` (>= 0) of the
+/// scene with seed `scene_seed`: replicate 0 uses the scene's parameter
+/// stream, P = DeriveSeed(scene_seed, 2) (the layout is stream 1); replicate
+/// r > 0 uses DeriveSeed(P, kReplicateStream + r). Human i's parameters are
+/// drawn from Rng(DeriveSeed(seed, i)). Throws InvalidInput for a negative
+/// replicate.
+std::uint64_t ReplicateParamsSeed(std::uint64_t scene_seed, int replicate);
 
 /// The suites: "default", then one per template (TemplateNames() order).
 std::vector<std::string> SuiteNames();
@@ -80,15 +105,16 @@ std::string SuiteTemplate(const std::string& suite, int index);
 std::string ScenarioId(const std::string& template_name, int index);
 
 /// Scene `index` (0 <= index < options.scenes) of the suite: template
-/// SuiteTemplate(options.suite, index), seed DeriveSeed(options.seed, index).
-/// Deterministic in (options, index). Throws InvalidInput naming the field
-/// when options are invalid (`scenario options: scenes = 0: must be >= 1`)
-/// or the index is out of range.
+/// SuiteTemplate(options.suite, index), seed DeriveSeed(options.seed, index),
+/// driver parameters of replicate options.replicate. Deterministic in
+/// (options, index). Throws InvalidInput naming the field when options are
+/// invalid (`scenario options: scenes = 0: must be >= 1`) or the index is out
+/// of range.
 Scenario MakeScenario(const SuiteOptions& options, int index);
 
 /// The scene `id` ("<template>-<index>") drawn from its own seed with
-/// options.behavior, duration_s and dt_s (options.suite, scenes and seed are
-/// not used): MakeScenarioFromSeed(s.id, s.seed, options) == s for every
+/// options.behavior, replicate, duration_s and dt_s (options.suite, scenes
+/// and seed are not used): MakeScenarioFromSeed(s.id, s.seed, options) == s for every
 /// scene s = MakeScenario(options, i). Throws InvalidInput when the id names
 /// no template or the options are invalid.
 Scenario MakeScenarioFromSeed(const std::string& id, std::uint64_t scene_seed,

@@ -91,6 +91,36 @@ std::vector<std::string> SceneColumns(const MetricSet& m) {
   return cols;
 }
 
+std::vector<std::string> ClosedLoopColumns() {
+  namespace c = columns;
+  return {c::kCollisionCost, c::kFramesInCollision, c::kCollisionSeverity,
+          c::kOffRoadFrames, c::kProgressM,         c::kMinSeparationM};
+}
+
+std::vector<double> ClosedLoopValues(const Deployment& d) {
+  // The names ClosedLoopMeasures::ToList stores, in ClosedLoopColumns() order.
+  static constexpr const char* kStored[] = {"total_collision_cost", "frames_in_collision",
+                                            "collision_severity",   "off_road_frames",
+                                            "progress_m",           "min_separation_m"};
+  std::vector<double> values;
+  for (const char* name : kStored) {
+    double v = kNaN;
+    for (const auto& [stored, value] : d.closed_loop)
+      if (stored == name) v = value;
+    values.push_back(v);
+  }
+  return values;
+}
+
+std::vector<std::string> SceneColumns(const ScoreOptions& options) {
+  std::vector<std::string> cols = SceneColumns(options.metrics);
+  if (options.closed_loop) {
+    const std::vector<std::string> more = ClosedLoopColumns();
+    cols.insert(cols.end(), more.begin(), more.end());
+  }
+  return cols;
+}
+
 std::vector<std::string> StepColumns(const MetricSet& m) {
   std::vector<std::string> cols;
   if (m.grm) cols.push_back("grm");
@@ -164,6 +194,10 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
     out.values.push_back(scene ? scene->max_q : kNaN);
     out.values.push_back(scene ? (scene->flagged ? 1.0 : 0.0) : kNaN);
   }
+  if (options.closed_loop) {
+    const std::vector<double> measures = ClosedLoopValues(d);
+    out.values.insert(out.values.end(), measures.begin(), measures.end());
+  }
 
   if (options.keep_steps) {
     for (std::size_t t = 0; t < steps.size(); ++t) {
@@ -203,7 +237,7 @@ ScoreSummary ScoreScenes(SceneSource& source, const ScoreOptions& options, Score
 
   table->params = {options.beta, options.min_k, options.trfd_p, options.metrics.ToString(),
                    source.name()};
-  table->columns = SceneColumns(options.metrics);
+  table->columns = SceneColumns(options);
   table->scenes.clear();
   table->values.clear();
   if (steps != nullptr) {

@@ -392,6 +392,8 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
   };
   // Only when departing from the defaults, so that a default run's log is
   // what it was before these options existed.
+  if (scenario.replicate > 0)
+    log.provenance.emplace_back("replicate", fmt::format("{}", scenario.replicate));
   if (options.ego_noise.enabled()) {
     const EgoNoiseOptions& n = options.ego_noise;
     log.provenance.emplace_back("ego_noise", fmt::format("{}", n.scale));

@@ -530,7 +530,7 @@ TEST_F(CliTest, HelpOfEverySubcommandListsItsOptions) {
       {"export", {"store", "--out", "--scene"}},
       {"score",
        {"inputs", "--metrics", "--beta", "--min-k", "--trfd-p", "--threads", "--exact", "--out",
-        "--steps", "--quiet"}},
+        "--steps", "--quiet", "--closed-loop"}},
       {"mine", {"scores", "--metric", "--top", "--aggregate", "--out"}},
       {"compare", {"scores", "--top", "--aggregate", "--metrics"}},
   };
@@ -725,6 +725,80 @@ TEST_F(CliTest, SimulateWritesSourceTrainingDataWithEgoNoiseAndNoReplans) {
   // There is nothing to score in such a store, and score says so by its counts.
   EXPECT_THAT(RunOk({"score", "src.db", "--out", "s.csv", "--quiet"}).err,
               HasSubstr("0 evaluations"));
+}
+
+// ---------------------------------------------------------------------------
+// simulate --replicate: the same scenes with re-drawn drivers.
+
+TEST_F(CliTest, SimulateReplicatesRedrawTheDriversOfTheSameScenes) {
+  const std::vector<std::string> base = {"simulate", "--scenes",    "1",  "--duration",
+                                         "1",        "--predictor", "cv", "--quiet"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  RunOk(with({"--out", "r0.db"}));
+  RunOk(with({"--replicate", "1", "--out", "r1.db"}));
+  const json r0 = json::parse(Lines(RunOk({"export", "r0.db"}).out).at(0));
+  const json r1 = json::parse(Lines(RunOk({"export", "r1.db"}).out).at(0));
+  EXPECT_FALSE(r0.at("provenance").contains("replicate"));  // replicate 0: as before
+  EXPECT_EQ(r1.at("provenance").at("replicate"), "1");
+  EXPECT_EQ(r1.at("scene"), r0.at("scene"));
+  const json& s0 = r0.at("states");
+  const json& s1 = r1.at("states");
+  ASSERT_EQ(s0.size(), s1.size());
+  bool differ = false;
+  for (auto it = s0.begin(); it != s0.end(); ++it) {
+    EXPECT_EQ(it.value().at(0), s1.at(it.key()).at(0)) << it.key();  // the same start
+    differ = differ || it.value() != s1.at(it.key());
+  }
+  EXPECT_TRUE(differ);
+  // A store holds one replicate; resuming with another is refused.
+  EXPECT_THAT(RunOk(with({"--replicate", "1", "--out", "r1.db"})).err,
+              HasSubstr("0 simulated, 1 already in the store"));
+  ExpectOneLineError(Run(with({"--out", "r1.db"})), kInvalidInput,
+                     {"replicate \"1\"", "replicate \"0\""});
+  ExpectOneLineError(Run(with({"--replicate", "-1", "--out", "bad.db"})), kUsageError,
+                     {"replicate = -1: must be >= 0"});
+  EXPECT_FALSE(fs::exists(Path("bad.db")));
+}
+
+// ---------------------------------------------------------------------------
+// score --closed-loop: the scene's closed-loop measures beside its regret.
+
+TEST_F(CliTest, ScoreClosedLoopAddsTheMeasuresAsColumns) {
+  const std::vector<std::string> measures = {"collision_cost",     "frames_in_collision",
+                                             "collision_severity", "off_road_frames",
+                                             "progress_m",         "min_separation_m"};
+  RunOk({"simulate", "--scenes", "2", "--duration", "1", "--predictor", "cv", "--quiet", "--out",
+         "d.db"});
+  const RunResult r = RunOk({"score", "d.db", "--closed-loop", "--out", "s.csv"});
+  const std::vector<std::string> printed = Words(Lines(r.out).at(0));
+  for (const auto& m : measures)
+    EXPECT_NE(std::find(printed.begin(), printed.end(), m), printed.end()) << m;
+  const Csv csv = ParseCsv(ReadFile(Path("s.csv")));
+  ASSERT_EQ(csv.rows.size(), 2u);
+  ASSERT_GE(csv.Column("grm_avg"), 0);
+  ASSERT_EQ(std::vector<std::string>(csv.header.end() - 6, csv.header.end()), measures);
+  for (const auto& row : csv.rows) {
+    EXPECT_NE(row[csv.Column("grm_avg")], "");
+    EXPECT_GT(std::stod(row[csv.Column("progress_m")]), 1.0);  // it drove
+    EXPECT_NE(row[csv.Column("min_separation_m")], "");
+  }
+  // The table works with mine and compare as one without the columns does.
+  RunOk({"score", "d.db", "--closed-loop", "--out", "s.json", "--quiet"});
+  for (const char* table : {"s.csv", "s.json"})
+    RunOk({"mine", table, "--metric", "grm", "--top", "1"});
+  EXPECT_THAT(RunOk({"compare", "s.csv", "--top", "1"}).out, HasSubstr("Spearman"));
+  EXPECT_EQ(json::parse(ReadFile(Path("s.json"))).at("columns").back(), "min_separation_m");
+  // Logs without closed-loop measures (the example's, as imported ones) give empty columns.
+  RunOk({"example", "--out", "demo.db"});
+  RunOk({"score", "demo.db", "--closed-loop", "--out", "e.csv", "--quiet"});
+  const Csv example = ParseCsv(ReadFile(Path("e.csv")));
+  ASSERT_FALSE(example.rows.empty());
+  for (const auto& row : example.rows)
+    for (const auto& m : measures) EXPECT_EQ(row.at(example.Column(m)), "") << m;
 }
 
 }  // namespace

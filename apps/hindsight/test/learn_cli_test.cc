@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,43 @@ TEST_F(LearnCliTest, TrainResumeEvaluateFineTuneAndDriveWithIt) {
              "--quiet", "--out", "deploy.db"});
   r = RunOk({"score", "deploy.db", "--quiet", "--out", "scores.csv"});
   EXPECT_THAT(ReadFile(Path("scores.csv")), HasSubstr("stopped_truck-0000"));
+}
+
+TEST_F(LearnCliTest, EvalPredictorWritesItsTableAsCsvAndJson) {
+  const RunResult r = RunOk(
+      {"eval-predictor", "cv", "idm", "--data", Source(), "--split", "train", "--out", "t.csv"});
+  const auto printed = Lines(r.out);
+  ASSERT_EQ(printed.size(), 4u) << r.out;
+  const auto csv = Lines(ReadFile(Path("t.csv")));
+  ASSERT_EQ(csv.size(), 4u);
+  EXPECT_EQ(csv[0], "# hindsight.openloop/1 split=train data=" + Source());
+  EXPECT_EQ(csv[1], "predictor,K,humans,ADE_m,FDE_m,minADE_m,minFDE_m,ms_per_sample");
+  for (int i = 0; i < 2; ++i) {
+    const auto fields = Split(csv[2 + i], ',');
+    const auto words = Words(printed[2 + i]);
+    ASSERT_EQ(fields.size(), 8u);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(fields[c], words[c]);  // predictor, K, humans
+    for (int c = 3; c < 7; ++c)  // the printed table rounds to 3 decimals
+      EXPECT_NEAR(std::stod(fields[c]), std::stod(words[c]), 6e-4) << c;
+  }
+  RunOk({"eval-predictor", "cv", "--data", Source(), "--out", "t.json"});
+  const nlohmann::json doc = nlohmann::json::parse(ReadFile(Path("t.json")));
+  EXPECT_EQ(doc.at("format"), "hindsight.openloop/1");
+  EXPECT_EQ(doc.at("data"), Source());
+  EXPECT_EQ(doc.at("split"), "all");
+  ASSERT_EQ(doc.at("rows").size(), 1u);
+  const nlohmann::json& row = doc.at("rows").at(0);
+  EXPECT_EQ(row.at("predictor"), "cv");
+  EXPECT_EQ(row.at("K"), 1);
+  EXPECT_GT(row.at("humans").get<int>(), 0);
+  for (const char* key : {"ADE_m", "FDE_m", "minADE_m", "minFDE_m", "ms_per_sample"})
+    EXPECT_TRUE(row.at(key).is_number()) << key;
+  EXPECT_EQ(row.at("ADE_m"), row.at("minADE_m"));     // one mode: min over K is the mode
+  for (const auto& e : fs::directory_iterator(dir_))  // atomic writes leave no temp file
+    EXPECT_THAT(e.path().filename().string(), Not(HasSubstr(".tmp"))) << e.path();
+  ExpectOneLineError(Run({"eval-predictor", "cv", "--data", Source(), "--out", "t.txt"}),
+                     kUsageError, {"--out", ".csv"});
+  EXPECT_FALSE(fs::exists(Path("t.txt")));
 }
 
 TEST_F(LearnCliTest, BadArgumentsAndModelFilesGiveOneLineErrors) {

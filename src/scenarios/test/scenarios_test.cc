@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 
 #include "core/random.h"
@@ -82,6 +83,7 @@ TEST(SuiteOptionsTest, DefaultsAreValidAndMatchTheIssue) {
   EXPECT_EQ(o.behavior, "deployment");
   EXPECT_EQ(o.duration_s, 20.0);
   EXPECT_EQ(o.dt_s, 0.1);
+  EXPECT_EQ(o.replicate, 0);
 }
 
 TEST(SuiteOptionsTest, BadOptionsAreNamed) {
@@ -102,6 +104,8 @@ TEST(SuiteOptionsTest, BadOptionsAreNamed) {
               HasSubstr("duration_s = 0.05: must be finite and >= dt_s = 0.1"));
   EXPECT_THAT(why([](SuiteOptions& o) { o.duration_s = std::numeric_limits<double>::infinity(); }),
               HasSubstr("duration_s = inf"));
+  EXPECT_THAT(why([](SuiteOptions& o) { o.replicate = -1; }),
+              HasSubstr("replicate = -1: must be >= 0"));
 }
 
 TEST(ScenariosTest, BadOptionsAndIndicesThrowNamingThem) {
@@ -275,6 +279,109 @@ TEST(ScenariosTest, ScenesFitShortAndLongDurations) {
   }
   o.duration_s = 60.0;
   for (int i = 0; i < 6; ++i) ExpectWellFormed(MakeScenario(o, i));
+}
+
+// ---------------------------------------------------------------------------
+// Traffic replicates.
+
+// The driver parameters of a scene and nothing else (Fingerprint's part).
+std::string ParamsFingerprint(const Scenario& s) {
+  const std::string f = Fingerprint(s);
+  std::string params;
+  for (std::size_t at = f.find(" idm "); at != std::string::npos; at = f.find(" idm ", at + 1))
+    params += f.substr(at, f.find('|', at) - at);
+  return params;
+}
+
+// FNV-1a, 64 bits: a short stable digest for golden values.
+std::uint64_t Fnv1a(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+
+SuiteOptions WithReplicate(SuiteOptions o, int replicate) {
+  o.replicate = replicate;
+  return o;
+}
+
+TEST(ReplicatesTest, ParameterSeedsAreTheDocumentedStreams) {
+  EXPECT_EQ(ReplicateParamsSeed(42, 0), DeriveSeed(42, 2));
+  EXPECT_EQ(ReplicateParamsSeed(42, 3), DeriveSeed(DeriveSeed(42, 2), kReplicateStream + 3));
+  EXPECT_NE(ReplicateParamsSeed(42, 1), ReplicateParamsSeed(42, 2));
+  EXPECT_THAT(ErrorOf([] { ReplicateParamsSeed(42, -1); }),
+              HasSubstr("replicate = -1: must be >= 0"));
+  EXPECT_THAT(ErrorOf([] { MakeScenario(WithReplicate(SuiteOptions{}, -2), 0); }),
+              HasSubstr("scenario options: replicate = -2: must be >= 0"));
+}
+
+// Replicate 0 is the scene as it was drawn before replicates existed: the
+// driver parameters of scene 0 of each template (seed 1, deployment), pinned
+// from the generator of that time.
+TEST(ReplicatesTest, ReplicateZeroIsTheSceneAsDrawnBefore) {
+  const std::map<std::string, std::uint64_t> golden = {
+      {"stopped_truck", 0x2c75dbc0eeeb45ccULL}, {"intersection", 0xba6f7b8ac94a8d5cULL},
+      {"parked_cars", 0x5b65667e9dcea3a4ULL},   {"lane_changes", 0xc6c1bef3693d9b3eULL},
+      {"merge", 0xad830713507ddf7fULL},         {"stop_and_go", 0x8ba2987b259b917fULL},
+  };
+  for (const std::string& t : TemplateNames()) {
+    const Scenario s = MakeScenario(OneTemplate(t), 0);
+    EXPECT_EQ(s.replicate, 0);
+    EXPECT_EQ(Fingerprint(MakeScenario(WithReplicate(OneTemplate(t), 0), 0)), Fingerprint(s));
+    EXPECT_EQ(Fnv1a(ParamsFingerprint(s)), golden.at(t)) << t;
+  }
+}
+
+TEST(ReplicatesTest, KeepTheSceneAndRedrawEveryDriver) {
+  for (const std::string& t : TemplateNames()) {
+    for (int i = 0; i < 3; ++i) {
+      const Scenario base = MakeScenario(OneTemplate(t), i);
+      const Scenario r1 = MakeScenario(WithReplicate(OneTemplate(t), 1), i);
+      const Scenario r2 = MakeScenario(WithReplicate(OneTemplate(t), 2), i);
+      SCOPED_TRACE(base.id);
+      for (const Scenario* r : {&r1, &r2}) {
+        EXPECT_EQ(r->id, base.id);
+        EXPECT_EQ(r->seed, base.seed);
+        EXPECT_EQ(r->behavior, base.behavior);
+        // Map, ego, vehicles, routes, initial states: all the same.
+        EXPECT_EQ(LayoutFingerprint(*r), LayoutFingerprint(base));
+        ExpectWellFormed(*r);
+        // Roles are kept: parked / broken-down vehicles stay stopped.
+        for (std::size_t v = 0; v < base.humans.size(); ++v)
+          EXPECT_EQ(r->humans[v].params.stopped, base.humans[v].params.stopped) << v;
+      }
+      EXPECT_EQ(r1.replicate, 1);
+      EXPECT_EQ(r2.replicate, 2);
+      // Every moving driver is re-drawn (a desired speed is a continuous draw,
+      // unless a role fixes it).
+      int redrawn = 0, moving = 0;
+      for (std::size_t v = 0; v < base.humans.size(); ++v) {
+        const DriverParams &a = base.humans[v].params, &b = r1.humans[v].params,
+                           &c = r2.humans[v].params;
+        if (a.stopped) continue;
+        ++moving;
+        redrawn += a.idm.time_gap_s != b.idm.time_gap_s && b.idm.time_gap_s != c.idm.time_gap_s &&
+                   a.idm.time_gap_s != c.idm.time_gap_s;
+      }
+      EXPECT_GT(moving, 0);
+      EXPECT_EQ(redrawn, moving);
+      EXPECT_NE(ParamsFingerprint(r1), ParamsFingerprint(base));
+      EXPECT_NE(ParamsFingerprint(r2), ParamsFingerprint(r1));
+    }
+  }
+}
+
+TEST(ReplicatesTest, ReplayBitForBitAlsoFromTheSeed) {
+  for (const std::string& t : TemplateNames()) {
+    const SuiteOptions o = WithReplicate(OneTemplate(t, "source"), 2);
+    for (int i = 0; i < 2; ++i) {
+      const Scenario a = MakeScenario(o, i);
+      EXPECT_EQ(Fingerprint(MakeScenario(o, i)), Fingerprint(a)) << a.id;
+      const Scenario b = MakeScenarioFromSeed(a.id, a.seed, o);
+      EXPECT_EQ(Fingerprint(b), Fingerprint(a)) << a.id;
+      EXPECT_EQ(b.replicate, 2);
+    }
+  }
 }
 
 // The ego lane's arc length of a human ahead, when it is on that lane.

@@ -2,10 +2,15 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <limits>
 
 #include "core/error.h"
+#include "io/score_files.h"
+#include "metrics/failure_sets.h"
 #include "reward/tpp.h"
 
 namespace hindsight {
@@ -222,6 +227,120 @@ TEST(ScorerTest, ResultsAreIdenticalWhateverTheThreadCount) {
   for (std::size_t i = 0; i < sa.values.size(); ++i)
     EXPECT_TRUE(sa.values[i] == sb.values[i] ||
                 (std::isnan(sa.values[i]) && std::isnan(sb.values[i])));
+}
+
+// ---------------------------------------------------------------------------
+// Closed-loop columns (ScoreOptions::closed_loop).
+
+// SmallScene with the measures `hindsight simulate` stores, worked out by
+// hand: 3 frames in contact costing 2.25 in all (severity 0.75).
+Deployment SceneWithMeasures() {
+  Deployment d = SmallScene();
+  d.closed_loop = {{"frames_in_collision", 3.0}, {"total_collision_cost", 2.25},
+                   {"collision_severity", 0.75}, {"off_road_frames", 1.0},
+                   {"progress_m", 42.5},         {"min_separation_m", -0.3},
+                   {"planner_fallbacks", 2.0}};
+  return d;
+}
+
+ScoreOptions WithClosedLoop() {
+  ScoreOptions o;
+  o.closed_loop = true;
+  return o;
+}
+
+TEST(ClosedLoopColumnsTest, AreOffByDefault) {
+  EXPECT_FALSE(ScoreOptions{}.closed_loop);
+  EXPECT_EQ(SceneColumns(ScoreOptions{}), SceneColumns(MetricSet{}));
+  EXPECT_EQ(ScoreDeployment(SceneWithMeasures(), ScoreOptions{}).values.size(),
+            SceneColumns(MetricSet{}).size());
+}
+
+TEST(ClosedLoopColumnsTest, FollowTheMetricColumnsWithTheLoggedMeasures) {
+  EXPECT_EQ(ClosedLoopColumns(),
+            (std::vector<std::string>{"collision_cost", "frames_in_collision", "collision_severity",
+                                      "off_road_frames", "progress_m", "min_separation_m"}));
+  ScoreOptions o = WithClosedLoop();
+  o.metrics = MetricSet::Parse("rm");
+  EXPECT_EQ(SceneColumns(o),
+            (std::vector<std::string>{"replans", "rm_avg", "rm_wst", "collision_cost",
+                                      "frames_in_collision", "collision_severity",
+                                      "off_road_frames", "progress_m", "min_separation_m"}));
+  const SceneScores s = ScoreDeployment(SceneWithMeasures(), o);
+  ASSERT_EQ(s.values.size(), 9u);
+  // The regret columns are what they are without the flag.
+  const SceneScores plain =
+      ScoreDeployment(SceneWithMeasures(), ScoreOptions{.metrics = o.metrics});
+  EXPECT_EQ(std::vector<double>(s.values.begin(), s.values.begin() + 3), plain.values);
+  // total_collision_cost is stored under its own name; planner_fallbacks is not a column.
+  EXPECT_EQ(std::vector<double>(s.values.begin() + 3, s.values.end()),
+            (std::vector<double>{2.25, 3.0, 0.75, 1.0, 42.5, -0.3}));
+}
+
+TEST(ClosedLoopColumnsTest, AMissingMeasureIsNaNAndNoMeasuresAreAllNaN) {
+  Deployment d = SceneWithMeasures();
+  d.closed_loop.erase(d.closed_loop.begin() + 5);  // min_separation_m: the ego was alone
+  std::vector<double> v = ClosedLoopValues(d);
+  ASSERT_EQ(v.size(), 6u);
+  EXPECT_EQ(v[4], 42.5);
+  EXPECT_TRUE(std::isnan(v[5]));
+  d.closed_loop.clear();  // a log imported from elsewhere
+  const SceneScores s = ScoreDeployment(d, WithClosedLoop());
+  const std::size_t first = SceneColumns(MetricSet{}).size();
+  ASSERT_EQ(s.values.size(), first + 6);
+  for (std::size_t c = first; c < s.values.size(); ++c) EXPECT_TRUE(std::isnan(s.values[c])) << c;
+  EXPECT_TRUE(std::isfinite(s.values[1]));  // grm_avg is still scored
+}
+
+TEST(ClosedLoopColumnsTest, TablesRoundTripThroughFilesAndMineAndCompareIgnoreThem) {
+  std::vector<Deployment> scenes;
+  for (int i = 0; i < 4; ++i) {
+    Deployment d = SceneWithMeasures();
+    d.scene = "s" + std::to_string(i);
+    d.replans[0].executed = i % 3;
+    d.closed_loop[4].second = 10.0 * i;  // progress_m
+    if (i == 3) d.closed_loop.clear();
+    scenes.push_back(d);
+  }
+  VectorSource source(scenes);
+  ScoreTable table;
+  ScoreScenes(source, WithClosedLoop(), &table, nullptr, nullptr);
+  ASSERT_EQ(table.columns, SceneColumns(WithClosedLoop()));
+  const int progress = table.FindColumn("progress_m");
+  ASSERT_GE(progress, 0);
+  EXPECT_EQ(table.at(2, progress), 20.0);
+  EXPECT_TRUE(std::isnan(table.at(3, progress)));
+
+  EXPECT_TRUE(ParseScoreTableCsv(ScoreTableToCsv(table), "t.csv") == table);
+  EXPECT_TRUE(ParseScoreTableJson(ScoreTableToJson(table), "t.json") == table);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("hindsight_scorer_test-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"s.csv", "s.json"}) {
+    WriteScoreTable(table, dir / name);
+    EXPECT_TRUE(ReadScoreTable(dir / name) == table) << name;
+  }
+  std::filesystem::remove_all(dir);
+
+  // mine / compare see the metric columns only, as without the extra ones.
+  ScoreTable plain;
+  ScoreScenes(source, ScoreOptions{}, &plain, nullptr, nullptr);
+  EXPECT_EQ(AvailableMetrics(table, Aggregate::kMean), AvailableMetrics(plain, Aggregate::kMean));
+  const MineResult mined = MineTable(table, "grm", TopSpec::Count(2), Aggregate::kMean);
+  const MineResult mined_plain = MineTable(plain, "grm", TopSpec::Count(2), Aggregate::kMean);
+  ASSERT_EQ(mined.scenes.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(mined.scenes[i].index, mined_plain.scenes[i].index);
+  const std::vector<std::string> metrics = AvailableMetrics(table, Aggregate::kMean);
+  const auto sets = BuildFailureSets(table, metrics, TopSpec::Count(2), Aggregate::kMean);
+  const auto plain_sets = BuildFailureSets(plain, metrics, TopSpec::Count(2), Aggregate::kMean);
+  ASSERT_EQ(sets.size(), plain_sets.size());
+  for (std::size_t i = 0; i < sets.size(); ++i) EXPECT_EQ(sets[i].scenes, plain_sets[i].scenes);
+  const CorrelationMatrix rho = RankCorrelationMatrix(table, metrics, Aggregate::kMean);
+  const CorrelationMatrix rho_plain = RankCorrelationMatrix(plain, metrics, Aggregate::kMean);
+  ASSERT_EQ(rho.values.size(), rho_plain.values.size());
+  for (std::size_t i = 0; i < rho.values.size(); ++i)
+    EXPECT_TRUE(rho.values[i] == rho_plain.values[i] ||
+                (std::isnan(rho.values[i]) && std::isnan(rho_plain.values[i])));
 }
 
 }  // namespace

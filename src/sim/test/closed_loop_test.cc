@@ -125,6 +125,60 @@ TEST(ClosedLoopTest, ReplaysBitForBitFromTheSeed) {
   }
 }
 
+std::string Provenance(const Deployment& d, const std::string& key) {
+  for (const auto& [k, v] : d.provenance)
+    if (k == key) return v;
+  return "<absent>";
+}
+
+// Traffic replicates: the same scene with re-drawn drivers replays bit for
+// bit, says which replicate it is, and drives differently.
+TEST(ClosedLoopTest, TrafficReplicatesReplayAndDiffer) {
+  const auto cv = MakePredictorFactory("cv")();
+  for (int index : {0, 4}) {  // stopped_truck, merge
+    SuiteOptions o = ShortSuite(6, 2.0);
+    const Deployment base = SimulateScenario(MakeScenario(o, index), *cv).log;
+    EXPECT_EQ(Provenance(base, "replicate"), "<absent>");  // default logs are as before
+    o.replicate = 1;
+    const Deployment r1 = SimulateScenario(MakeScenario(o, index), *cv).log;
+    const Deployment r1_again = SimulateScenario(MakeScenario(o, index), *cv).log;
+    EXPECT_TRUE(r1 == r1_again) << "scene " << index;
+    EXPECT_EQ(Provenance(r1, "replicate"), "1");
+    o.replicate = 2;
+    const Deployment r2 = SimulateScenario(MakeScenario(o, index), *cv).log;
+    EXPECT_EQ(Provenance(r2, "replicate"), "2");
+    for (const Deployment* r : {&r1, &r2}) {
+      EXPECT_EQ(r->scene, base.scene);
+      EXPECT_EQ(r->seed, base.seed);
+      ASSERT_EQ(r->agents.size(), base.agents.size());
+    }
+    // Same start, different closed-loop trajectories of the humans.
+    bool differ_1 = false, differ_2 = false;
+    for (std::size_t a = 1; a < base.agents.size(); ++a) {
+      EXPECT_EQ(r1.agents[a].rows.front(), base.agents[a].rows.front());
+      EXPECT_EQ(r2.agents[a].rows.front(), base.agents[a].rows.front());
+      differ_1 = differ_1 || r1.agents[a].rows != base.agents[a].rows;
+      differ_2 = differ_2 || r2.agents[a].rows != r1.agents[a].rows;
+    }
+    EXPECT_TRUE(differ_1) << "scene " << index;
+    EXPECT_TRUE(differ_2) << "scene " << index;
+  }
+}
+
+// The closed-loop columns of `score --closed-loop` read the names the
+// simulator stores.
+TEST(ClosedLoopTest, ScoreReadsTheStoredClosedLoopMeasures) {
+  const auto cv = MakePredictorFactory("cv")();
+  const SimulationResult r = SimulateScenario(MakeScenario(ShortSuite(1, 2.0), 0), *cv);
+  const ClosedLoopMeasures& m = r.measures;
+  ASSERT_LT(m.min_separation_m(), 1e299);  // there is traffic
+  EXPECT_EQ(
+      ClosedLoopValues(r.log),
+      (std::vector<double>{m.total_collision_cost(), static_cast<double>(m.frames_in_collision()),
+                           m.collision_severity(), static_cast<double>(m.off_road_frames()),
+                           m.progress_m(), m.min_separation_m()}));
+}
+
 TEST(ClosedLoopTest, SimulateThenScoreEndToEnd) {
   std::vector<Deployment> logs;
   const SuiteSummary summary = SimulateSuite(
