@@ -1,5 +1,5 @@
 add_executable(hindsight main.cc cli.cc commands_data.cc commands_score.cc commands_sim.cc
-                         commands_render.cc commands_learn.cc commands_genplan.cc
+                         commands_render.cc commands_report.cc commands_learn.cc commands_genplan.cc
                          commands_socialnav.cc commands_perception.cc)
 target_include_directories(hindsight PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hindsight PRIVATE hindsight::io hindsight::scoring hindsight::experiments

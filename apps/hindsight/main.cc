@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   cli::AddCompareCommand(app);
   cli::AddSimulateCommand(app);
   cli::AddRenderCommand(app);
+  cli::AddReportCommand(app);
   cli::AddTrainPredictorCommand(app);
   cli::AddEvalPredictorCommand(app);
   cli::AddFineTuneCommand(app);
