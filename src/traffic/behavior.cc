@@ -41,8 +41,22 @@ constexpr Component kNormalShifted{"normal",   0.4,        {0.8, 1.2}, {2.5, 3.5
                                    {1.2, 1.8}, {4.0, 6.0}, {0.0, 0.0}, {0.2, 0.2}, {1.5, 2.5},
                                    {2.5, 3.5}, {3.5, 4.5}, {0.0, 0.0}, 0.1,        0.0};
 
+// deployment-hard: the deployment mixture pushed further from the source
+// (the case study's harder shift, docs/casestudy.md): more aggressive drivers,
+// who cut in closer, accept smaller gaps and ignore the robot more often.
+constexpr Component kHesitantHard{"hesitant", 0.2,        {0.7, 0.9}, {1.5, 2.5}, {3.0, 4.0},
+                                  {2.0, 3.0}, {5.0, 7.0}, {0.2, 0.5}, {0.5, 0.5}, {1.5, 1.5},
+                                  {4.0, 5.0}, {6.0, 8.0}, {1.0, 2.5}, 0.0,        0.3};
+constexpr Component kReckless{"aggressive", 0.6,        {1.15, 1.35}, {4.0, 5.0},  {6.5, 7.5},
+                              {0.4, 0.7},   {1.0, 2.0}, {-0.5, -0.5}, {0.0, 0.02}, {6.0, 8.0},
+                              {1.2, 1.8},   {1.0, 1.8}, {0.0, 0.0},   0.7,         0.0};
+constexpr Component kNormalHard{"normal",   0.2,        {0.8, 1.2}, {2.5, 3.5}, {4.5, 5.5},
+                                {1.2, 1.8}, {4.0, 6.0}, {0.0, 0.0}, {0.2, 0.2}, {1.5, 2.5},
+                                {2.5, 3.5}, {3.5, 4.5}, {0.0, 0.0}, 0.2,        0.0};
+
 std::vector<Component> Components(const std::string& name) {
   if (name == "source") return {kSource};
+  if (name == "deployment-hard") return {kHesitantHard, kReckless, kNormalHard};
   HINDSIGHT_CHECK(name == "deployment");
   return {kHesitant, kAggressive, kNormalShifted};
 }
@@ -82,10 +96,13 @@ DriverParams Make(const Component& c, double speed_limit_mps, Pick pick, Flag fl
 BehaviorDistribution BehaviorDistribution::Named(const std::string& name) {
   for (const std::string& known : Names())
     if (name == known) return BehaviorDistribution(name);
-  ThrowInvalid("behaviour distribution \"{}\": unknown (known: source, deployment)", name);
+  ThrowInvalid("behaviour distribution \"{}\": unknown (known: source, deployment, deployment-hard)",
+               name);
 }
 
-std::vector<std::string> BehaviorDistribution::Names() { return {"source", "deployment"}; }
+std::vector<std::string> BehaviorDistribution::Names() {
+  return {"source", "deployment", "deployment-hard"};
+}
 
 DriverParams BehaviorDistribution::Sample(Rng& rng, double speed_limit_mps) const {
   CheckSpeedLimit(speed_limit_mps);

@@ -209,11 +209,18 @@ struct DriverParams {
 ///                        gaps), lane change ∈ [1.5, 2.2] s, critical gap ∈ [1.5, 2.5] s,
 ///                        40 % ignore the robot;
 ///     40 % "normal":     source-like with v0 ∈ L·[0.8, 1.2], 10 % ignore the robot.
+///   "deployment-hard": the case study's harder shift (docs/casestudy.md):
+///     20 % "hesitant" as above;
+///     60 % "aggressive": v0 ∈ L·[1.15, 1.35], a ∈ [4, 5], b ∈ [6.5, 7.5],
+///                        T ∈ [0.4, 0.7], s0 ∈ [1, 2], p = −0.5, Δa_th ∈ [0, 0.02],
+///                        b_safe ∈ [6, 8], lane change ∈ [1.2, 1.8] s, critical gap
+///                        ∈ [1, 1.8] s, 70 % ignore the robot;
+///     20 % "normal":     as above, 20 % ignore the robot.
 class BehaviorDistribution {
  public:
   /// Throws InvalidInput naming the distribution unless it is one of Names().
   static BehaviorDistribution Named(const std::string& name);
-  /// "source", "deployment".
+  /// "source", "deployment", "deployment-hard".
   static std::vector<std::string> Names();
   const std::string& name() const { return name_; }
   /// Draws one driver; `speed_limit_mps` (> 0, else InvalidInput) scales the

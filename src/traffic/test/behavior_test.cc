@@ -15,8 +15,9 @@ using testing::ErrorOf;
 
 constexpr double kLimit = 20.0;
 
-TEST(BehaviorDistributionTest, NamesAreSourceAndDeployment) {
-  EXPECT_EQ(BehaviorDistribution::Names(), (std::vector<std::string>{"source", "deployment"}));
+TEST(BehaviorDistributionTest, NamesAreSourceAndTheTwoDeployments) {
+  EXPECT_EQ(BehaviorDistribution::Names(),
+            (std::vector<std::string>{"source", "deployment", "deployment-hard"}));
   for (const std::string& n : BehaviorDistribution::Names())
     EXPECT_EQ(BehaviorDistribution::Named(n).name(), n);
 }
@@ -24,7 +25,7 @@ TEST(BehaviorDistributionTest, NamesAreSourceAndDeployment) {
 TEST(BehaviorDistributionTest, UnknownNameThrowsNamingIt) {
   const std::string e = ErrorOf([] { BehaviorDistribution::Named("sauce"); });
   EXPECT_NE(e.find("\"sauce\""), std::string::npos) << e;
-  EXPECT_NE(e.find("source, deployment"), std::string::npos) << e;
+  EXPECT_NE(e.find("source, deployment, deployment-hard"), std::string::npos) << e;
   EXPECT_NE(ErrorOf([] { BehaviorDistribution::Named(""); }), "");
 }
 
@@ -118,6 +119,32 @@ TEST(BehaviorDistributionTest, DeploymentIsShiftedAsDocumented) {
   // Speeds spread wider than in the source.
   EXPECT_LT(dep_speed_min, src_speed_min - 0.15 * kLimit);
   EXPECT_GT(dep_speed_max, src_speed_max + 0.15 * kLimit);
+}
+
+TEST(BehaviorDistributionTest, DeploymentHardIsShiftedFurtherAsDocumented) {
+  const auto hard = BehaviorDistribution::Named("deployment-hard");
+  Rng rng(13);
+  const int n = 4000;
+  std::map<std::string, int> styles;
+  int ignores = 0;
+  for (int i = 0; i < n; ++i) {
+    const DriverParams p = hard.Sample(rng, kLimit);
+    ASSERT_EQ(p.Validate(), "");
+    ++styles[p.style];
+    ignores += !p.reacts_to_ego;
+    if (p.style == "aggressive") {
+      EXPECT_GE(p.idm.desired_speed_mps, 1.15 * kLimit);
+      EXPECT_LE(p.idm.time_gap_s, 0.7);
+      EXPECT_LE(p.critical_gap_s, 1.8);
+      EXPECT_EQ(p.mobil.politeness, -0.5);
+    }
+  }
+  // Mixture weights 20 / 60 / 20 %, within 3 standard errors.
+  EXPECT_NEAR(styles["hesitant"] / double(n), 0.2, 0.02);
+  EXPECT_NEAR(styles["aggressive"] / double(n), 0.6, 0.025);
+  EXPECT_NEAR(styles["normal"] / double(n), 0.2, 0.02);
+  // 0.6 * 0.7 + 0.2 * 0.2 = 46 % ignore the robot.
+  EXPECT_NEAR(ignores / double(n), 0.46, 0.025);
 }
 
 TEST(BehaviorDistributionTest, SourceNominalIsTheDesignDefaultDriver) {
