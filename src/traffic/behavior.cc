@@ -96,8 +96,8 @@ DriverParams Make(const Component& c, double speed_limit_mps, Pick pick, Flag fl
 BehaviorDistribution BehaviorDistribution::Named(const std::string& name) {
   for (const std::string& known : Names())
     if (name == known) return BehaviorDistribution(name);
-  ThrowInvalid("behaviour distribution \"{}\": unknown (known: source, deployment, deployment-hard)",
-               name);
+  ThrowInvalid(
+      "behaviour distribution \"{}\": unknown (known: source, deployment, deployment-hard)", name);
 }
 
 std::vector<std::string> BehaviorDistribution::Names() {
