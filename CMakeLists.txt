@@ -42,7 +42,7 @@ include(cmake/HindsightModule.cmake)
 
 # Modules, bottom-up. Each may depend only on modules listed before it.
 foreach(module core geometry map dynamics log reward metrics io scoring traffic prediction
-               planning scenarios sim learned generative tracks socialnav navstudy genplan report
+               planning scenarios sim learned generative tracks socialnav navstudy genplan casestudy report
                experiments)
   add_subdirectory(src/${module})
 endforeach()

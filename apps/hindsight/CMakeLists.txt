@@ -1,10 +1,11 @@
 add_executable(hindsight main.cc cli.cc commands_data.cc commands_score.cc commands_sim.cc
                          commands_render.cc commands_report.cc commands_learn.cc commands_genplan.cc
-                         commands_socialnav.cc commands_perception.cc)
+                         commands_socialnav.cc commands_perception.cc
+                         commands_casestudy.cc)
 target_include_directories(hindsight PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hindsight PRIVATE hindsight::io hindsight::scoring hindsight::experiments
                                         hindsight::sim hindsight::report hindsight::prediction hindsight::learned
-                                        hindsight::navstudy hindsight::genplan
+                                        hindsight::navstudy hindsight::genplan hindsight::casestudy
                                         CLI11::CLI11)
 set_target_properties(hindsight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
@@ -27,4 +28,5 @@ if(HINDSIGHT_BUILD_TESTS)
   hindsight_cli_test(hindsight_socialnav_cli_test test/socialnav_cli_test.cc)  # socialnav
   hindsight_cli_test(hindsight_perception_cli_test test/perception_cli_test.cc)  # perception
   hindsight_cli_test(hindsight_genplan_cli_test test/genplan_cli_test.cc)  # train-vqvae / train-cvae
+  hindsight_cli_test(hindsight_casestudy_cli_test test/casestudy_cli_test.cc)  # casestudy
 endif()

@@ -65,5 +65,6 @@ void AddTrainVqVaeCommand(CLI::App& app);
 void AddTrainCvaeCommand(CLI::App& app);
 void AddSocialNavCommand(CLI::App& app);
 void AddPerceptionCommand(CLI::App& app);
+void AddCaseStudyCommand(CLI::App& app);
 
 }  // namespace hindsight::cli

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   cli::AddTrainPredictorCommand(app);
   cli::AddEvalPredictorCommand(app);
   cli::AddFineTuneCommand(app);
+  cli::AddCaseStudyCommand(app);
   cli::AddTrainVqVaeCommand(app);
   cli::AddTrainCvaeCommand(app);
   cli::AddSocialNavCommand(app);
