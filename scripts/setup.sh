@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # Installs the Debian packages hindsight needs (only those missing) and
-# configures + builds one CMake preset. Usage: scripts/setup.sh [preset]
-# (default: "default"; "asan" for the sanitizer build). Runs as root on a
-# fresh Debian 12 machine; needs no other set-up.
+# configures + builds one CMake preset. Usage:
+#   scripts/setup.sh [preset [extra-package ...]]
+# (preset "default", or "asan" for the sanitizer build; extra packages are
+# installed too when missing, e.g. chromium for the browser test). Runs as
+# root on a fresh Debian 12 machine; needs no other set-up.
 set -euo pipefail
 preset="${1:-default}"
+shift || true
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 packages=(g++ make cmake ninja-build ccache pkg-config
           libfmt-dev nlohmann-json3-dev libcli11-dev libsqlite3-dev
           libgtest-dev libgmock-dev libbenchmark-dev
-          libtorch-dev libopenblas0-pthread)
+          libtorch-dev libopenblas0-pthread "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -30,5 +33,8 @@ fi
 cd "$repo"
 # ccache needs a writable cache directory even where HOME is unset.
 if [[ -z "${HOME:-}" && -z "${CCACHE_DIR:-}" ]]; then export CCACHE_DIR="$repo/build/.ccache"; fi
+# Paths relative to the checkout in ccache's keys, so that another clone of
+# the repository (CI's fresh clone) reuses what this one compiled.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$repo}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-true}"
 cmake --preset "$preset" >/dev/null
 cmake --build --preset "$preset" -j "$(nproc)"

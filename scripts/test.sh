@@ -10,7 +10,8 @@ set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 preset=default
 if [[ "${1:-}" == "--sanitize" ]]; then preset=asan; fi
-"$repo/scripts/setup.sh" "$preset"
+# chromium: the report's browser test (headless: DOM, screenshot, console).
+"$repo/scripts/setup.sh" "$preset" chromium
 cd "$repo"
 if [[ "$preset" == asan ]]; then
   ctest --preset asan --label-exclude cli

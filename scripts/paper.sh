@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Every table and figure of the paper in one run (docs/casestudy.md): builds
+# hindsight, then into out/paper (override with OUT=dir):
+#   driving/     the driving study with the IDM-rollout predictor: overlaps and
+#                rank correlations of the metrics' failure sets (scripts/main.sh)
+#   socialnav/   the social-navigation cases and the perception study
+#                (scripts/socialnav.sh)
+#   source.db, base.pt   1000 source scenes and the learned base predictor
+#   casestudy-96/        the fine-tuning case study, the paper's protocol (N = 96)
+#   casestudy-480/       the powered variant (N = 480, 20 + 80 held out, 2 replicates)
+#   report.html          the page that shows all of it
+# Every step resumes: rerunning skips what is done (delete a folder to redo it).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+repo="$(cd "$here/.." && pwd)"
+paper="${OUT:-$repo/out/paper}"
+mkdir -p "$paper"
+start=$SECONDS
+stage() { echo "== paper: $1 ($((SECONDS - start)) s so far)"; }
+
+stage "driving study (IDM-rollout predictor)"
+OUT="$paper/driving" bash "$here/main.sh"
+stage "social navigation and perception"
+OUT="$paper/socialnav" bash "$here/socialnav.sh"
+
+source "$here/job.sh"
+job_start out/paper
+cd "$paper"
+stage "the learned base predictor"
+run simulate --behavior source --predictor cv --ego-noise 1 --no-replans --scenes 1000 --seed 7 \
+  --quiet --out source.db
+run train-predictor --data source.db --out base.pt --resume
+stage "case study, N = 96"
+run casestudy --model base.pt --source-data source.db --out casestudy-96 \
+  --title "N = 96 (the paper's protocol)"
+stage "case study, N = 480 (powered)"
+run casestudy --model base.pt --source-data source.db --out casestudy-480 --scenes 480 \
+  --holdout-high 20 --holdout-low 80 --all-size 76 --replicates 2 \
+  --title "N = 480 (powered: 20 + 80 held out)"
+stage "report"
+run score casestudy-96/deploy.db --closed-loop --out casestudy-96/scores-closed-loop.csv --quiet
+run report casestudy-96/deploy.db --scores casestudy-96/scores-closed-loop.csv \
+  --casestudy casestudy-96 --casestudy casestudy-480 --out report.html
+echo "paper: done in $((SECONDS - start)) s; open $paper/report.html"
