@@ -5,9 +5,11 @@
 #                rank correlations of the metrics' failure sets (scripts/main.sh)
 #   socialnav/   the social-navigation cases and the perception study
 #                (scripts/socialnav.sh)
-#   source.db, base.pt   1000 source scenes and the learned base predictor
+#   source.db, base.pt   200 source scenes and the learned base predictor trained
+#                        on them (docs/casestudy.md: why 200, not 1000)
 #   casestudy-96/        the fine-tuning case study, the paper's protocol (N = 96)
-#   casestudy-480/       the powered variant (N = 480, 20 + 80 held out, 2 replicates)
+#   casestudy-480/       the powered variant (N = 480, 20 + 80 held out, 2 replicates;
+#                        main methods only)
 #   report.html          the page that shows all of it
 # Every step resumes: rerunning skips what is done (delete a folder to redo it).
 set -euo pipefail
@@ -27,15 +29,17 @@ source "$here/job.sh"
 job_start out/paper
 cd "$paper"
 stage "the learned base predictor"
-run simulate --behavior source --predictor cv --ego-noise 1 --no-replans --scenes 1000 --seed 7 \
+run simulate --behavior source --predictor cv --ego-noise 1 --no-replans --scenes 200 --seed 7 \
   --quiet --out source.db
 run train-predictor --data source.db --out base.pt --resume
 stage "case study, N = 96"
 run casestudy --model base.pt --source-data source.db --out casestudy-96 \
   --title "N = 96 (the paper's protocol)"
 stage "case study, N = 480 (powered)"
+# The powered variant tests the main claims (Tables 1-2, High vs Random); the
+# ablations and the intermediate doses are run at N = 96 only.
 run casestudy --model base.pt --source-data source.db --out casestudy-480 --scenes 480 \
-  --holdout-high 20 --holdout-low 80 --all-size 76 --replicates 2 \
+  --holdout-high 20 --holdout-low 80 --all-size 76 --replicates 2 --no-ablations --dose 0,20 \
   --title "N = 480 (powered: 20 + 80 held out)"
 stage "report"
 run score casestudy-96/deploy.db --closed-loop --out casestudy-96/scores-closed-loop.csv --quiet

@@ -225,11 +225,17 @@ std::string CellText(const FlatRow& row, const std::string& key, int digits = 3)
   return Fmt(c->number, digits);
 }
 
-std::string PlusMinus(const FlatRow& row, const std::string& stem, int digits = 3) {
-  const std::string m = CellText(row, stem + "_mean", digits);
-  const Cell* s = Find(row, stem + "_std");
+// "mean ± std" from two cells (just the mean when the std is NaN: one seed).
+std::string MeanStdText(const FlatRow& row, const std::string& mean_key,
+                        const std::string& std_key, int digits = 3) {
+  const std::string m = CellText(row, mean_key, digits);
+  const Cell* s = Find(row, std_key);
   if (!s || !std::isfinite(s->number)) return m;
   return m + " ± " + Fmt(s->number, digits);
+}
+
+std::string PlusMinus(const FlatRow& row, const std::string& stem, int digits = 3) {
+  return MeanStdText(row, stem + "_mean", stem + "_std", digits);
 }
 
 std::string Markdown(const CaseStudyResult& r, const CaseStudyOptions& o,
@@ -256,17 +262,10 @@ std::string Markdown(const CaseStudyResult& r, const CaseStudyOptions& o,
     md += fmt::format("| {} | {} | {} | {} / {} | {} | {} | {} / {} |\n", CellText(row, "method"),
                       CellText(row, "split"), CellText(row, "seeds", 0),
                       CellText(row, "best_ade_m"), CellText(row, "best_fde_m"),
-                      PlusMinus(row, "mean_ade_m").empty() ? "" : [&] {
-                        const Cell* s = Find(row, "std_ade_m");
-                        return CellText(row, "mean_ade_m") +
-                               (s && std::isfinite(s->number) ? " ± " + Fmt(s->number) : "");
-                      }(),
-                      [&] {
-                        const Cell* s = Find(row, "std_fde_m");
-                        return CellText(row, "mean_fde_m") +
-                               (s && std::isfinite(s->number) ? " ± " + Fmt(s->number) : "");
-                      }(),
-                      CellText(row, "paper_ade_m"), CellText(row, "paper_fde_m"));
+                      MeanStdText(row, "mean_ade_m", "std_ade_m"),
+                      MeanStdText(row, "mean_fde_m", "std_fde_m"), CellText(row, "paper_ade_m"),
+                      CellText(row, "paper_fde_m"));
+  md += "\n";
 
   auto closed_loop_table = [&](const std::vector<FlatRow>& rows, const std::string& first_key,
                                const std::string& group) {
