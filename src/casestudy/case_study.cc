@@ -226,8 +226,8 @@ std::string CellText(const FlatRow& row, const std::string& key, int digits = 3)
 }
 
 // "mean ± std" from two cells (just the mean when the std is NaN: one seed).
-std::string MeanStdText(const FlatRow& row, const std::string& mean_key,
-                        const std::string& std_key, int digits = 3) {
+std::string MeanStdText(const FlatRow& row, const std::string& mean_key, const std::string& std_key,
+                        int digits = 3) {
   const std::string m = CellText(row, mean_key, digits);
   const Cell* s = Find(row, std_key);
   if (!s || !std::isfinite(s->number)) return m;
@@ -254,17 +254,18 @@ std::string Markdown(const CaseStudyResult& r, const CaseStudyOptions& o,
       "{}, {} with either.\n\n",
       r.tail.with_collision, r.tail.scenes, r.tail.grm_above, r.tail.threshold, r.tail.either);
 
-  md += "## Table 1: open-loop ADE / FDE (m, most likely mode)\n\n";
+  md += "## Table 1: open-loop ADE / FDE (m): most likely mode, and minADE / minFDE over K\n\n";
   md +=
-      "| method | split | seeds | best ADE / FDE | mean ADE ± std | mean FDE ± std | paper (best) "
-      "|\n|---|---|---|---|---|---|---|\n";
+      "| method | split | seeds | best ADE / FDE | mean ADE ± std | mean FDE ± std | best minADE / "
+      "minFDE | mean minADE ± std | paper (best) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const FlatRow& row : r.tables.table1)
-    md += fmt::format("| {} | {} | {} | {} / {} | {} | {} | {} / {} |\n", CellText(row, "method"),
-                      CellText(row, "split"), CellText(row, "seeds", 0),
-                      CellText(row, "best_ade_m"), CellText(row, "best_fde_m"),
-                      MeanStdText(row, "mean_ade_m", "std_ade_m"),
-                      MeanStdText(row, "mean_fde_m", "std_fde_m"), CellText(row, "paper_ade_m"),
-                      CellText(row, "paper_fde_m"));
+    md += fmt::format(
+        "| {} | {} | {} | {} / {} | {} | {} | {} / {} | {} | {} / {} |\n", CellText(row, "method"),
+        CellText(row, "split"), CellText(row, "seeds", 0), CellText(row, "best_ade_m"),
+        CellText(row, "best_fde_m"), MeanStdText(row, "mean_ade_m", "std_ade_m"),
+        MeanStdText(row, "mean_fde_m", "std_fde_m"), CellText(row, "best_min_ade_m"),
+        CellText(row, "best_min_fde_m"), MeanStdText(row, "mean_min_ade_m", "std_min_ade_m"),
+        CellText(row, "paper_ade_m"), CellText(row, "paper_fde_m"));
   md += "\n";
 
   auto closed_loop_table = [&](const std::vector<FlatRow>& rows, const std::string& first_key,

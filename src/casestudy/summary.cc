@@ -214,20 +214,28 @@ Tables Summarize(const std::vector<SceneRow>& rows, const std::vector<OpenLoopRo
         if (o.method == method && o.split == split) r.push_back(&o);
       if (r.empty()) continue;
       const OpenLoopRow* best = r.front();
-      std::vector<double> ade, fde;
+      const OpenLoopRow* best_min = r.front();
+      std::vector<double> ade, fde, min_ade, min_fde;
       for (const OpenLoopRow* o : r) {
         if (o->ade_m < best->ade_m) best = o;
+        if (o->min_ade_m < best_min->min_ade_m) best_min = o;
         ade.push_back(o->ade_m);
         fde.push_back(o->fde_m);
+        min_ade.push_back(o->min_ade_m);
+        min_fde.push_back(o->min_fde_m);
       }
       const MeanStd a = MeanAndStd(ade), f = MeanAndStd(fde);
+      const MeanStd ma = MeanAndStd(min_ade), mf = MeanAndStd(min_fde);
       const auto [pa, pf] = PaperTable1(method, split);
-      t.table1.push_back({Text("method", method), Text("split", split),
-                          Num("seeds", static_cast<double>(r.size())),
-                          Num("best_ade_m", best->ade_m), Num("best_fde_m", best->fde_m),
-                          Num("mean_ade_m", a.mean), Num("std_ade_m", a.std),
-                          Num("mean_fde_m", f.mean), Num("std_fde_m", f.std),
-                          Num("paper_ade_m", pa), Num("paper_fde_m", pf)});
+      t.table1.push_back(
+          {Text("method", method), Text("split", split),
+           Num("seeds", static_cast<double>(r.size())), Num("best_ade_m", best->ade_m),
+           Num("best_fde_m", best->fde_m), Num("mean_ade_m", a.mean), Num("std_ade_m", a.std),
+           Num("mean_fde_m", f.mean), Num("std_fde_m", f.std),
+           Num("best_min_ade_m", best_min->min_ade_m), Num("best_min_fde_m", best_min->min_fde_m),
+           Num("mean_min_ade_m", ma.mean), Num("std_min_ade_m", ma.std),
+           Num("mean_min_fde_m", mf.mean), Num("std_min_fde_m", mf.std), Num("paper_ade_m", pa),
+           Num("paper_fde_m", pf)});
     }
   }
 
