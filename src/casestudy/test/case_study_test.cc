@@ -85,8 +85,9 @@ double Num(const Json& v) { return v.is_null() ? NAN : v.get<double>(); }
 
 TEST(CaseStudyTest, TablesAgreeWithTheirRowsAndRerunsReuseEverything) {
   const std::string dir = Dir("e2e");
-  const CaseStudyResult r =
-      RunCaseStudy(BaseModel(), dir, Tiny(), std::getenv("CS_LOG") ? stderr : nullptr);
+  const CaseStudyResult r = RunCaseStudy(
+      BaseModel(), dir, Tiny(),
+      std::getenv("HINDSIGHT_TEST_LOG") ? stderr : nullptr);  // progress lines on request
   const Json t = Tables(dir);
   EXPECT_EQ(t["format"], "hindsight.casestudy/1");
   ASSERT_EQ(t["split"]["heldout_high"].size(), 1u);
