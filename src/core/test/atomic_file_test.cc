@@ -10,9 +10,10 @@ namespace hindsight {
 namespace {
 
 std::filesystem::path TempDir() {
-  auto d = std::filesystem::temp_directory_path() /
-           ("hindsight_atomic_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  auto d =
+      std::filesystem::temp_directory_path() /
+      ("hindsight_atomic_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+       "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
   std::filesystem::create_directories(d);
   return d;
 }
