@@ -13,6 +13,9 @@ function(hindsight_module)
     add_executable(${target}_test ${M_TESTS})
     target_link_libraries(${target}_test PRIVATE ${target} ${M_TEST_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
     target_compile_definitions(${target}_test PRIVATE HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    gtest_discover_tests(${target}_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;${M_NAME}")
+    # Tests are listed when CTest runs (PRE_TEST). A torch-linked program under
+    # ASan takes ~4 s just to start, more on a busy machine, so the 5 s default
+    # discovery timeout is far too tight.
+    gtest_discover_tests(${target}_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 300 PROPERTIES LABELS "unit;${M_NAME}")
   endif()
 endfunction()

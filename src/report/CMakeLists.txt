@@ -16,6 +16,6 @@ if(HINDSIGHT_BUILD_TESTS)
                         hindsight::experiments GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(hindsight_report_browser_test
                              PRIVATE HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(hindsight_report_browser_test DISCOVERY_MODE PRE_TEST
+  gtest_discover_tests(hindsight_report_browser_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 300
                        PROPERTIES LABELS "browser")
 endif()
