@@ -214,7 +214,8 @@ void AddTrainVqVaeCommand(CLI::App& app) {
   AddTrainCommand<genplan::VqVaeTrainOptions>(
       app, "train-vqvae",
       "Train the VQ-VAE social-navigation planner (docs/genplan.md) on the rule-based\n"
-      "generator's joint trajectories (DESIGN §3), write the checkpoint (hindsight.vqvae/1,\n"
+      "generator's joint trajectories (docs/method.md §3), write the checkpoint "
+      "(hindsight.vqvae/1,\n"
       "atomically, after every epoch) and print what it reproduces: code purity, outcome\n"
       "frequencies against the generator, per-step spread against the data, samples/s.\n"
       "The checkpoint is the sampler \"vqvae:<out>\".",
@@ -237,7 +238,7 @@ void AddTrainCvaeCommand(CLI::App& app) {
   AddTrainCommand<genplan::CvaeTrainOptions>(
       app, "train-cvae",
       "Train the CVAE perception planner (docs/genplan.md) on the perception world's\n"
-      "demonstrations (DESIGN §3, second case), write the checkpoint (hindsight.cvae/1,\n"
+      "demonstrations (docs/method.md §3, second case), write the checkpoint (hindsight.cvae/1,\n"
       "atomically, after every epoch) and print the goal-reaching rates and the per-step\n"
       "spread per sensor bit, and samples/s. The checkpoint is the sampler \"cvae:<out>\".",
       1,

@@ -1,4 +1,4 @@
-// `hindsight perception`: the perception-failure case study (DESIGN §3;
+// `hindsight perception`: the perception-failure case study (docs/method.md §3;
 // src/experiments/perception_study.h; docs/perception.md).
 #include <fmt/format.h>
 
@@ -101,7 +101,8 @@ void AddPerceptionCommand(CLI::App& app) {
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "perception",
-      "The perception-failure case study (DESIGN §3, docs/perception.md): a planner conditioned\n"
+      "The perception-failure case study (docs/method.md §3, docs/perception.md): a planner "
+      "conditioned\n"
       "on a sensor bit, deployed with the obstacle present/absent and the sensor right/wrong.\n"
       "Per deployment: --samples samples under the sensor's reading, whose mean is the executed\n"
       "trajectory, and --samples under the truth, whose per-step KDE gives the likelihood and\n"

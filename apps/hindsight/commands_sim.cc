@@ -39,7 +39,8 @@ void AddSimulateCommand(CLI::App& app) {
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "simulate",
-      "Drive the robot through a scenario suite in closed loop: the tree planner (DESIGN §2)\n"
+      "Drive the robot through a scenario suite in closed loop: the tree planner (docs/method.md "
+      "§2)\n"
       "with an ego-conditioned predictor against reactive traffic (IDM, MOBIL, gap acceptance)\n"
       "whose drivers come from a behaviour distribution. Every scene is stored with its replans\n"
       "(candidates, executed leaf, predictions, predicted rewards) and closed-loop measures.\n"

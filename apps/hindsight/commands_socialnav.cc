@@ -467,7 +467,8 @@ void AddExport(CLI::App* parent) {
 void AddSocialNavCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "socialnav",
-      "The social-navigation study of a generative planner (DESIGN §3): simulate deployments,\n"
+      "The social-navigation study of a generative planner (docs/method.md §3): simulate "
+      "deployments,\n"
       "score them with generalized regret, render figures. See docs/socialnav.md.");
   cmd->require_subcommand(1);
   AddSimulate(cmd);

@@ -1,4 +1,4 @@
-// Vehicle dynamics (DESIGN §2): a unicycle and a kinematic bicycle over the
+// Vehicle dynamics (docs/method.md §2): a unicycle and a kinematic bicycle over the
 // planar State (x, y, heading, speed), and the feasibility limits of the
 // planner: speed 0-30 m/s, acceleration -6..4 m/s², |yaw rate| <= 0.5·v.
 #pragma once
@@ -10,7 +10,7 @@
 
 namespace hindsight {
 
-/// Feasibility limits of a trajectory. Defaults: DESIGN §2.
+/// Feasibility limits of a trajectory. Defaults: docs/method.md §2.
 struct FeasibilityLimits {
   double min_speed_mps = 0.0;
   double max_speed_mps = 30.0;

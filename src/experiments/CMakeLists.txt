@@ -1,5 +1,5 @@
 # Case-study pipelines: the built-in example dataset (driving) and the
-# perception-failure study of DESIGN §3 (perception_study.h).
+# perception-failure study of docs/method.md §3 (perception_study.h).
 hindsight_module(NAME experiments
   SOURCES example_dataset.cc perception_study.cc perception_figure.cc
   DEPS hindsight::log hindsight::reward hindsight::metrics hindsight::generative

@@ -323,7 +323,7 @@ Deployment MakeExampleScene(const ExampleOptions& o, int index) {
       r.predictions.push_back(std::move(p));
     }
     if (!predicted.empty()) {
-      // predicted_rewards are equally weighted samples (DESIGN §4.1): 20 joint
+      // predicted_rewards are equally weighted samples (docs/method.md §4.1): 20 joint
       // samples shared among the three joint modes in proportion to their weight.
       const std::array<double, 3> executed_rewards{per_mode[0][r.executed], per_mode[1][r.executed],
                                                    per_mode[2][r.executed]};

@@ -1,4 +1,4 @@
-// The perception-failure case study (DESIGN §3, second case; "Not All Errors
+// The perception-failure case study (docs/method.md §3, second case; "Not All Errors
 // Are Made Equal", CoRL 2024): a reward-free planner conditioned on a sensor
 // bit, deployed under the four conditions obstacle present/absent × sensor
 // right/wrong, scored by generalized regret from its own samples.
@@ -21,7 +21,7 @@
 //   4. Outcome in the world (socialnav::PerceptionWorld): the goal the executed
 //      path reaches (ReachedGoal: 0 = g_1, 1 = g_2, -1 = none) and whether it
 //      hits the obstacle (Collides, only when the obstacle is present).
-// Expected (DESIGN §3): low regret when the sensor is right (the robot did
+// Expected (docs/method.md §3): low regret when the sensor is right (the robot did
 // what it would do knowing the truth), high when it is wrong.
 //
 // Every stream is derived from the seed and the condition index alone, so the
@@ -44,7 +44,7 @@
 
 namespace hindsight {
 
-/// When a deployment's regret matches DESIGN §3's expectation, in the
+/// When a deployment's regret matches docs/method.md §3's expectation, in the
 /// likelihood's units: a sensor-right deployment when grm_avg <= low_max, a
 /// sensor-wrong one when grm_avg >= high_min.
 struct PerceptionExpectation {
@@ -57,10 +57,10 @@ struct PerceptionExpectation {
 /// the clipping floor, ~20 nats; docs/perception.md).
 PerceptionExpectation DefaultPerceptionExpectation(RegretLikelihood likelihood);
 
-/// Options of the perception study; the defaults are DESIGN §3's.
+/// Options of the perception study; the defaults are docs/method.md §3's.
 struct PerceptionStudyOptions {
   /// S, samples drawn per condition under the reading and again under the
-  /// truth; >= 1 (DESIGN §3: 500).
+  /// truth; >= 1 (docs/method.md §3: 500).
   int samples = 500;
   /// Seed of every sample stream (file comment).
   std::uint64_t seed = 0;

@@ -1,4 +1,4 @@
-# Generative planners' likelihoods (DESIGN §1, §3, §4): the joint-sampler
+# Generative planners' likelihoods (docs/method.md §1, §3, §4): the joint-sampler
 # contract, per-step product-kernel KDE with exact box probabilities and the
 # Bayes conditional, generalized regret. Plain C++: learned samplers (VQ-VAE,
 # CVAE, LibTorch) implement JointSampler in their own module.

@@ -1,4 +1,4 @@
-// Generalized regret of a generative (reward-free) planner (DESIGN §1, §3;
+// Generalized regret of a generative (reward-free) planner (docs/method.md §1, §3;
 // "Not All Errors Are Made Equal", CoRL 2024): the planner's own likelihood of
 // the robot's action given what the human really did, from S joint samples
 // of the planner through the per-step KDE of generative/kde.h:
@@ -25,7 +25,7 @@
 //   - a grid of actions (ConstantActionGrid: e.g. turn rates {−1, −0.5, 0,
 //     0.5, 1} rad/s held over the horizon; per-step max makes it a grid of
 //     per-step actions),
-//   - the perception case (DESIGN §3): the samples drawn under the true
+//   - the perception case (docs/method.md §3): the samples drawn under the true
 //     condition, the executed trajectory being the mean of the samples drawn
 //     under the sensor's reading (MeanRobotTrajectory).
 // A grid covers the action space evenly; the planner's samples concentrate

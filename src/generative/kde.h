@@ -1,5 +1,5 @@
 // Per-timestep Gaussian product-kernel density estimates over the joint
-// (robot, human) action of a generative planner's samples (DESIGN §1, §3;
+// (robot, human) action of a generative planner's samples (docs/method.md §1, §3;
 // "Not All Errors Are Made Equal", CoRL 2024, Sec. 4.2), and the likelihoods
 // generalized regret needs from them: the exact probability of a box ±δ, the
 // Bayes conditional P(a^R | â^H) and the (clipped) log-density.
@@ -23,7 +23,7 @@
 // with Φ from std::erfc on the side of the tail (no 1 − 1 cancellation), so
 // factors as small as 1e-300 keep their relative precision.
 //
-// Bayes (DESIGN §1). Write the query as (a^R, â^H) and the box factors of
+// Bayes (docs/method.md §1). Write the query as (a^R, â^H) and the box factors of
 // sample s as r_s(a^R) = Π_{d robot} [...] and g_s(â^H) = Π_{d human} [...].
 // Integrating the joint box probability over all robot actions replaces every
 // robot factor by 1 (each kernel integrates to one), so
@@ -31,7 +31,7 @@
 //                  = Σ_s r_s(a^R) g_s(â^H) / Σ_s g_s(â^H)
 // which is exactly the box-integrated Bayes formula
 //     P(a^R | â^H, ·) = P(a^R, â^H | ·) / ∫ P(ā^R, â^H | ·) dā^R
-// of DESIGN §1 (both joint terms integrated over the same human box): a
+// of docs/method.md §1 (both joint terms integrated over the same human box): a
 // weighted KDE over the robot action with weights g_s. Summed over robot
 // boxes that tile the robot action space it is one (up to the kernels' tails
 // outside the tiled region). When the denominator underflows to 0 — the

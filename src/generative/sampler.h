@@ -1,4 +1,4 @@
-// The contract of a generative (reward-free) planner (DESIGN §4): it samples
+// The contract of a generative (reward-free) planner (docs/method.md §4): it samples
 // joint (robot, human) action trajectories given its context, and its
 // likelihoods come from those samples (generative/kde.h), so any sampler — the
 // VQ-VAE and CVAE planners, a rule-based generator, a user's TorchScript model —
@@ -98,7 +98,7 @@ struct SamplerContext {
 };
 
 /// A generative planner's sampler of joint (robot, human) action trajectories
-/// (DESIGN §4). Implementations override DoSample; callers use Sample, which
+/// (docs/method.md §4). Implementations override DoSample; callers use Sample, which
 /// checks the request and the shape of what the implementation returned, so
 /// every sampler's output reaches the likelihood code validated.
 ///
@@ -147,7 +147,7 @@ std::vector<ActionTrajectory> RobotTrajectories(const JointActionSamples& sample
 
 /// The per-step mean robot action of the samples, [T, D_R]: the arithmetic mean
 /// for linear dimensions, the circular mean atan2(sum sin, sum cos) for angular
-/// ones (0 when the sines and cosines cancel exactly). DESIGN §3's perception
+/// ones (0 when the sines and cosines cancel exactly). docs/method.md §3's perception
 /// case executes this trajectory. Throws InvalidInput when `samples` is invalid.
 ActionTrajectory MeanRobotTrajectory(const JointActionSamples& samples);
 

@@ -1,4 +1,4 @@
-// The CVAE perception planner of DESIGN §3 (second case): a conditional VAE
+// The CVAE perception planner of docs/method.md §3 (second case): a conditional VAE
 // over the robot's T = 8 heading actions given the sensor bit, trained on
 // socialnav::PerceptionWorld's demonstrations and served as a JointSampler
 // (torch-free header; the LibTorch code is in cvae.cc; docs/genplan.md).

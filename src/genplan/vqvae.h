@@ -1,4 +1,4 @@
-// The VQ-VAE social-navigation planner of DESIGN §3 (the paper's generative
+// The VQ-VAE social-navigation planner of docs/method.md §3 (the paper's generative
 // planner), trained on the rule-based generator's joint trajectories
 // (socialnav/rule_based.h) and served as a JointSampler (torch-free header;
 // the LibTorch code is in vqvae.cc). docs/genplan.md has the figures.

@@ -1,4 +1,4 @@
-// Oriented boxes and their signed separating-axis gap (DESIGN §4.2).
+// Oriented boxes and their signed separating-axis gap (docs/method.md §4.2).
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // Import and export of the interchange format `hindsight.deployment/1`
-// (DESIGN §4.1; the user-facing description is docs/format.md).
+// (docs/method.md §4.1; the user-facing description is docs/format.md).
 //
 // Reading checks the shape and types of every field (a string where a number
 // belongs, a state row that is not 4 numbers, a ragged candidate set,
@@ -10,7 +10,7 @@
 // `null` for an optional field means absent.
 //
 // Writing is deterministic: one compact document, keys in the order of the
-// DESIGN example, agents in `agents` order inside `states` and `predictions`,
+// docs/method.md §4.1 example, agents in `agents` order inside `states` and `predictions`,
 // doubles in their shortest round-trip form. So export -> import -> export is
 // byte-identical.
 #pragma once

@@ -19,7 +19,7 @@
 
 namespace hindsight::learned {
 
-/// Which samples a scene gives. Defaults: DESIGN §2's replanning rate,
+/// Which samples a scene gives. Defaults: docs/method.md §2's replanning rate,
 /// history and horizon.
 struct DatasetOptions {
   double sample_period_s = 0.5;    ///< time between sample steps (a multiple of the log's dt_s)

@@ -1,5 +1,5 @@
 // The in-memory deployment log: one scene of hindsight.deployment/1
-// (DESIGN §4.1). Every module that reads logs (scoring, rendering, training)
+// (docs/method.md §4.1). Every module that reads logs (scoring, rendering, training)
 // sees this type; the io module turns it into JSON and SQLite and back.
 #pragma once
 
@@ -140,7 +140,7 @@ struct Deployment {
   bool operator==(const Deployment&) const = default;
 };
 
-/// Checks every rule of DESIGN §4.1 that the in-memory model can break and
+/// Checks every rule of docs/method.md §4.1 that the in-memory model can break and
 /// throws InvalidInput with "<source>: scene "<id>": <field> = <value>: <rule>"
 /// for the first one broken (field paths as in the JSON, e.g.
 /// `replans[3].executed`). `source` names the file or store it came from.

@@ -1,4 +1,4 @@
-// Procedural road maps (DESIGN §2: the stand-in for nuScenes maps): straight
+// Procedural road maps (docs/method.md §2: the stand-in for nuScenes maps): straight
 // and curved multi-lane roads, a four-way intersection with turning lanes and
 // an on-ramp merge. Deterministic; lanes carry width, speed limit, left/right
 // neighbours and successors, as hindsight.deployment/1 `map` needs.

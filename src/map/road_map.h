@@ -1,4 +1,4 @@
-// The road map of a scene: lanes as centreline polylines (DESIGN §4.1 `map`).
+// The road map of a scene: lanes as centreline polylines (docs/method.md §4.1 `map`).
 #pragma once
 
 #include <optional>
@@ -32,7 +32,7 @@ struct RoadMap {
   bool operator==(const RoadMap&) const = default;
 };
 
-/// Nearest-lane queries over a RoadMap (DESIGN §4.2 `lane` term): the lane
+/// Nearest-lane queries over a RoadMap (docs/method.md §4.2 `lane` term): the lane
 /// whose centreline polyline is nearest, ties to the first in file order.
 /// Holds a copy of the geometry: the map may go away.
 class LaneLocator {

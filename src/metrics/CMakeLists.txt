@@ -1,4 +1,4 @@
-# Metrics: pure functions over arrays (DESIGN §1, §4.3). No dependence on the
+# Metrics: pure functions over arrays (docs/method.md §1, §4.3). No dependence on the
 # log or reward modules: callers pass rewards, positions and masks.
 hindsight_module(NAME metrics
   SOURCES regret.cc displacement.cc trfd.cc aggregate.cc mining.cc overlap.cc

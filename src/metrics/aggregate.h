@@ -1,4 +1,4 @@
-// Scene aggregates of per-replan values (DESIGN §1, §4.3):
+// Scene aggregates of per-replan values (docs/method.md §1, §4.3):
 //     AvgReg = (1/|T|) sum_{t in T} v_t   (the mean, not the sum)
 //     WstReg = max_{t in T} v_t
 // where T is the set of replans that have a value. A replan without a value

@@ -1,8 +1,8 @@
-// Component-level baselines ADE / FDE (DESIGN §1, §4.3): the displacement of a
+// Component-level baselines ADE / FDE (docs/method.md §1, §4.3): the displacement of a
 // human's predicted modes from the human's observed future, over the rows of
 // the horizon where the human was observed.
 //
-// Aggregation rule (DESIGN §4.3), in three levels:
+// Aggregation rule (docs/method.md §4.3), in three levels:
 //   1. per human per replan: ComputeDisplacement below (nullopt when the
 //      human has no observed row in the horizon; such a human is skipped);
 //   2. per replan: MeanOverHumans, the mean over the humans that have a value
@@ -37,7 +37,7 @@ struct HumanDisplacement {
 };
 
 /// ADE / FDE of one human's predicted modes against the observed future
-/// (DESIGN §4.3), over the observed rows O = {h : observed_mask[h] != 0}:
+/// (docs/method.md §4.3), over the observed rows O = {h : observed_mask[h] != 0}:
 ///     ADE_m = (1/|O|) sum_{h in O} || modes[m, h] - observed[h] ||
 ///     FDE_m = || modes[m, h_last] - observed[h_last] ||,  h_last = max O
 /// Most likely = argmax_m probs[m] (ties to the lower index). minADE_k and
@@ -60,7 +60,7 @@ std::optional<HumanDisplacement> ComputeDisplacement(std::span<const Point2> mod
                                                      std::span<const std::uint8_t> observed_mask,
                                                      int k);
 
-/// The per-replan value (DESIGN §4.3): the field-wise mean of the humans'
+/// The per-replan value (docs/method.md §4.3): the field-wise mean of the humans'
 /// errors, over the humans that have a value (pass only those). nullopt when
 /// `per_human` is empty (the replan has no ADE/FDE and is skipped by the scene
 /// mean).

@@ -1,4 +1,4 @@
-// Failure sets and metric agreement over a score table (DESIGN §1, §4.3):
+// Failure sets and metric agreement over a score table (docs/method.md §1, §4.3):
 // which column ranks each metric, the scenes each metric mines, and the
 // overlap / rank-correlation matrices that compare them. This is what
 // `hindsight mine` and `hindsight compare` print, available without the CLI

@@ -1,4 +1,4 @@
-// Failure mining (DESIGN §1, §4.3): the scenes with the highest score.
+// Failure mining (docs/method.md §1, §4.3): the scenes with the highest score.
 #pragma once
 
 #include <cstddef>
@@ -38,7 +38,7 @@ struct TopSpec {
   std::size_t Resolve(std::size_t num_scored) const;
 };
 
-/// The top scenes by score (DESIGN §4.3): order by score descending, ties by
+/// The top scenes by score (docs/method.md §4.3): order by score descending, ties by
 /// scene id ascending (then by index), and take `top.Resolve(N)` of them,
 /// where N is the number of scenes with a non-NaN score. NaN scores (a metric
 /// with nothing to measure in that scene) are never mined and do not count in

@@ -1,4 +1,4 @@
-// Agreement between metrics (DESIGN §1, §4.3): overlap of their failure sets
+// Agreement between metrics (docs/method.md §1, §4.3): overlap of their failure sets
 // and rank correlation of their scores.
 #pragma once
 
@@ -16,7 +16,7 @@ struct FailureSet {
   std::vector<std::size_t> scenes;  ///< scene indices
 };
 
-/// Overlap of failure sets (DESIGN §4.3): |A ∩ B| / |A|, the fraction of A's
+/// Overlap of failure sets (docs/method.md §4.3): |A ∩ B| / |A|, the fraction of A's
 /// failures that B also found. Not symmetric when |A| != |B|. NaN when A is
 /// empty. Duplicate indices count once.
 double Overlap(std::span<const std::size_t> a, std::span<const std::size_t> b);
@@ -31,7 +31,7 @@ struct OverlapMatrix {
   double at(std::size_t row, std::size_t col) const { return values[row * names.size() + col]; }
 };
 
-/// The overlap matrix over `sets` (DESIGN §1: "as a matrix over all metrics").
+/// The overlap matrix over `sets` (docs/method.md §1: "as a matrix over all metrics").
 /// The diagonal is 1 (NaN for an empty set).
 OverlapMatrix ComputeOverlapMatrix(std::span<const FailureSet> sets);
 

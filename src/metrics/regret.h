@@ -1,5 +1,5 @@
 // Canonical regret (RM) and generalized regret (GRM) of one replanning step
-// (DESIGN §1, §4.3; "Not All Errors Are Made Equal", CoRL 2024).
+// (docs/method.md §1, §4.3; "Not All Errors Are Made Equal", CoRL 2024).
 //
 // Everything here is evaluated on rewards computed against the *observed*
 // future of the humans, never against the predictions.
@@ -21,7 +21,7 @@ struct RegretResult {
   double p_best = 0.0;  ///< Luce-Shepard probability of the best candidate (= max_k P(a_k))
 };
 
-/// Luce-Shepard choice probabilities of a candidate set (DESIGN §1):
+/// Luce-Shepard choice probabilities of a candidate set (docs/method.md §1):
 ///     P(a_k) = exp(beta r_k) / sum_j exp(beta r_j)
 /// computed by log-sum-exp (shifted by max_j r_j), so rewards like +-1e4 with
 /// beta = 1 neither overflow nor lose the leading candidates. beta = 0 gives the
@@ -33,7 +33,7 @@ struct RegretResult {
 /// a reward is not finite, or beta is not finite or is negative.
 void ChoiceProbabilities(std::span<const double> rewards, double beta, std::span<double> out);
 
-/// Regret of one replanning step (DESIGN §1):
+/// Regret of one replanning step (docs/method.md §1):
 ///     RM_t  = max_k r_k - r_exec
 ///     GRM_t = max_k P(a_k | .) - P(a_exec | .),  P the Luce-Shepard rule above.
 /// `rewards`: r_k = R(a_k, observed human futures, ...) of every candidate,

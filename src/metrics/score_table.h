@@ -1,5 +1,5 @@
 // Scores are a table: scene x (metric, variant) -> value, with the parameters
-// that produced it (DESIGN §4). Missing values (a metric that has nothing to
+// that produced it (docs/method.md §4). Missing values (a metric that has nothing to
 // measure in a scene, e.g. ADE without predictions) are NaN.
 #pragma once
 

@@ -1,4 +1,4 @@
-// TRFD baseline (Farid et al. 2022; DESIGN §1, §4.3): is the realised reward of
+// TRFD baseline (Farid et al. 2022; docs/method.md §1, §4.3): is the realised reward of
 // the executed plan in the bottom p-quantile of the planner's predicted
 // distribution of that reward?
 #pragma once
@@ -19,7 +19,7 @@ struct TrfdResult {
   int predicted = 0;     ///< number of predicted rewards (>= 1)
 };
 
-/// TRFD of one replan (DESIGN §4.3):
+/// TRFD of one replan (docs/method.md §4.3):
 ///     q = |{i : predicted_rewards[i] > r_exec}| / |predicted_rewards|
 ///     flagged  <=>  q > 1 - p
 /// q = 0: the outcome was as good as anything predicted; q = 1: worse than
@@ -33,7 +33,7 @@ std::optional<TrfdResult> ComputeTrfd(std::span<const double> predicted_rewards,
                                       double p = kDefaultTrfdP);
 
 /// Turns per-mode values with probabilities into `samples` equally weighted
-/// samples (the form `predicted_rewards` takes, DESIGN §4.1): mode m gets
+/// samples (the form `predicted_rewards` takes, docs/method.md §4.1): mode m gets
 /// round(samples · w_m / Σw) copies of values[m] by largest remainder (ties to
 /// the lower mode), so the counts sum to `samples` exactly. Weights that sum
 /// to 0 put every sample on mode 0.
@@ -42,7 +42,7 @@ std::optional<TrfdResult> ComputeTrfd(std::span<const double> predicted_rewards,
 std::vector<double> EquallyWeightedSamples(std::span<const double> values,
                                            std::span<const double> weights, int samples);
 
-/// TRFD of a scene (DESIGN §4.3): flagged when any replan is; its ranking
+/// TRFD of a scene (docs/method.md §4.3): flagged when any replan is; its ranking
 /// score is the max q over replans.
 struct TrfdScene {
   double max_q = 0.0;       ///< ranking score (column trfd_maxq)

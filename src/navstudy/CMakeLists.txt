@@ -1,4 +1,4 @@
-# The social-navigation study (DESIGN §3, issue 5 items 4-5): deployments of a
+# The social-navigation study (docs/method.md §3, issue 5 items 4-5): deployments of a
 # generative planner (the three qualitative cases, random batches, real
 # pedestrian tracks through the hardware log path), their log
 # (hindsight.socialnav/1) and SQLite store, and their generalized-regret

@@ -1,4 +1,4 @@
-// The planner side of a social-navigation deployment (DESIGN §3, the paper's
+// The planner side of a social-navigation deployment (docs/method.md §3, the paper's
 // hardware study): any generative planner (generative/sampler.h) whose samples
 // are the social-navigation world's joint heading actions — the rule-based
 // generator ("socialnav-rules"), the VQ-VAE ("vqvae:<checkpoint>"), a user's

@@ -1,4 +1,4 @@
-# Planning (DESIGN §2): the two-stage sampling tree planner over cubic
+# Planning (docs/method.md §2): the two-stage sampling tree planner over cubic
 # Hermite stage trajectories, with ego-conditioned batched predictions and the
 # `tpp` cost, L = −R.
 hindsight_module(NAME planning

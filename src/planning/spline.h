@@ -1,4 +1,4 @@
-// Cubic Hermite stage trajectories of the tree planner (DESIGN §2): one stage
+// Cubic Hermite stage trajectories of the tree planner (docs/method.md §2): one stage
 // joins a start pose to an end state on the reference path (a lateral offset,
 // a held acceleration, a heading change) by a cubic Hermite curve, sampled at
 // the simulation rate so that the speed of every row matches the distance

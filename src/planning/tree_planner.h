@@ -1,4 +1,4 @@
-// The sampling tree planner (DESIGN §2, the stand-in for the paper's
+// The sampling tree planner (docs/method.md §2, the stand-in for the paper's
 // tree-policy MPC): a two-stage tree of cubic-Hermite spline trajectories from
 // a grid of end states (lateral offset in lane widths, acceleration, heading
 // change), the feasibility filter, <= 100 leaves (the candidate set A_t);
@@ -33,7 +33,7 @@
 
 namespace hindsight {
 
-/// Options of the tree planner; the defaults are DESIGN §2's.
+/// Options of the tree planner; the defaults are docs/method.md §2's.
 struct TreePlannerOptions {
   double stage_duration_s = 1.5;  ///< each of the two stages (H = 2 · 1.5 s / dt), > 0
   int max_children = 10;          ///< per node, in [1, 10] (<= 10 keeps <= 100 leaves)

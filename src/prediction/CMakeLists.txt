@@ -1,4 +1,4 @@
-# Prediction (DESIGN §4): the ego-conditioned batched predictor interface, the
+# Prediction (docs/method.md §4): the ego-conditioned batched predictor interface, the
 # constant-velocity baseline, the reactive IDM rollout and the spec registry.
 hindsight_module(NAME prediction
   SOURCES predictor.cc constant_velocity.cc idm_rollout.cc registry.cc

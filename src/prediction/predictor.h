@@ -1,4 +1,4 @@
-// The ego-conditioned, batched predictor interface (DESIGN §4): given the
+// The ego-conditioned, batched predictor interface (docs/method.md §4): given the
 // scene history and a batch of B candidate ego trajectories, K modes with
 // probabilities per human per candidate. Every predictor (constant velocity,
 // the IDM rollout, a learned model, a user's TorchScript model) implements it;

@@ -1,4 +1,4 @@
-// Rewards: R(a_k, â^H, ŝ, C) of DESIGN §1, registered by name so that a log's
+// Rewards: R(a_k, â^H, ŝ, C) of docs/method.md §1, registered by name so that a log's
 // `reward.name` selects one and the scorer never needs to know which.
 #pragma once
 

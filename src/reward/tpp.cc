@@ -10,7 +10,7 @@
 namespace hindsight {
 namespace {
 
-// σ(-κ·d) of DESIGN §4.2, written so that large κ·d does not overflow.
+// σ(-κ·d) of docs/method.md §4.2, written so that large κ·d does not overflow.
 inline double CollisionKernel(double kappa, double gap_m) {
   const double z = kappa * gap_m;
   if (z >= 0) {

@@ -1,4 +1,4 @@
-// The `tpp` reward of DESIGN §4.2 (the cost of the tree-policy planner the
+// The `tpp` reward of docs/method.md §4.2 (the cost of the tree-policy planner the
 // paper used, with R = -L):
 //   R = -(w_collision·collision + w_lane·lane + w_control·control) + w_progress·progress
 #pragma once
@@ -25,7 +25,7 @@ struct TppParams {
   /// name or a non-finite value, or a negative collision_sharpness.
   static TppParams FromList(const std::vector<std::pair<std::string, double>>& params,
                             const std::string& source);
-  /// The parameters in the order of DESIGN §4.1, every one explicit.
+  /// The parameters in the order of docs/method.md §4.1, every one explicit.
   std::vector<std::pair<std::string, double>> ToList() const;
 };
 
@@ -47,7 +47,7 @@ class TppReward final : public Reward {
   /// Fast evaluation: float64 throughout, but agent/step pairs whose boxes
   /// are provably so far apart that σ(-κ·d) is negligible are skipped; the
   /// skipped mass is bounded so that no reward moves by more than 1e-18 from
-  /// EvaluateExact (DESIGN §4.2 allows 1e-5 relative).
+  /// EvaluateExact (docs/method.md §4.2 allows 1e-5 relative).
   void Evaluate(const RewardContext& ctx, std::span<const State> candidates,
                 std::span<double> rewards) const override;
   void EvaluateExact(const RewardContext& ctx, std::span<const State> candidates,

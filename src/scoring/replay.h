@@ -1,4 +1,4 @@
-// Replays one replanning step of a deployment in hindsight (DESIGN §1): every
+// Replays one replanning step of a deployment in hindsight (docs/method.md §1): every
 // candidate's reward against what the humans really did, their Luce-Shepard
 // probabilities, and the regret of the executed candidate. The scorer reduces
 // these to scores; the report module draws them. One implementation for both.
@@ -68,7 +68,7 @@ struct HumanReplanDisplacement {
   HumanDisplacement displacement;
 };
 
-/// ADE / FDE (DESIGN §4.3) of every human of replan `r` that has predictions
+/// ADE / FDE (docs/method.md §4.3) of every human of replan `r` that has predictions
 /// and at least one observed row in the horizon, in r.predictions order: the
 /// predicted modes against the agent's observed rows at r.step + 1 .. r.step
 /// + H; minADE_k / minFDE_k over the `k` most probable modes (k >= 1).

@@ -1,6 +1,6 @@
 // Scores deployment logs: for every replanning step, replays the candidate
-// set against what the humans really did (DESIGN §1), and reduces the
-// per-step metrics to the per-scene table (DESIGN §4.3).
+// set against what the humans really did (docs/method.md §1), and reduces the
+// per-step metrics to the per-scene table (docs/method.md §4.3).
 #pragma once
 
 #include <cstdint>

@@ -28,7 +28,7 @@ namespace hindsight {
 double OrnsteinUhlenbeckStep(double value, double theta_per_s, double sigma_per_sqrt_s, double dt_s,
                              double standard_normal);
 
-/// Perturbation of the ego's own driving for source data (DESIGN §2: OU noise
+/// Perturbation of the ego's own driving for source data (docs/method.md §2: OU noise
 /// on its plan, as tbsim does, so that a predictor trained on the data can
 /// learn the ego-conditioning). Off by default (scale = 0: the run is
 /// bit-identical to one without these options).
@@ -119,7 +119,7 @@ class EgoNoise {
   double x_m_ = 0.0, y_m_ = 0.0;              // offsets from the plan since then
 };
 
-/// Options of one closed-loop run. Defaults: DESIGN §2.
+/// Options of one closed-loop run. Defaults: docs/method.md §2.
 struct SimulationOptions {
   double replan_period_s = 0.5;       ///< time between replans, a multiple of the scene's dt_s
   double history_s = 1.0;             ///< history given to the predictor (s)

@@ -1,4 +1,4 @@
-# Social navigation (DESIGN §3): the social-navigation world (Dubins robot,
+# Social navigation (docs/method.md §3): the social-navigation world (Dubins robot,
 # single-integrator pedestrian, two robot goals, three human goals, the
 # behaviour cue), its rule-based generator, the perception-failure world and
 # its demonstrator; both generators are JointSamplers of generative/; real

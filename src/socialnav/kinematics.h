@@ -1,5 +1,5 @@
 // Kinematics shared by the social-navigation and perception-failure worlds
-// (DESIGN §3): a Dubins robot and a single-integrator pedestrian, both driven
+// (docs/method.md §3): a Dubins robot and a single-integrator pedestrian, both driven
 // by one heading action per step, and the noisy proportional heading
 // controller that generates their demonstrations.
 //
@@ -62,7 +62,7 @@ struct AgentModel {
 };
 
 /// The noisy proportional heading controller of the demonstrations
-/// (DESIGN §3): at step t, with bearing β_t from the agent's position
+/// (docs/method.md §3): at step t, with bearing β_t from the agent's position
 /// p_{t−1} to its goal,
 ///   turn_t = clamp(gain · wrap(β_t − θ_{t−1}) + noise_stddev_rad · n_t,
 ///                  ±model.MaxTurnPerStep(dt)),   n_t ~ N(0, 1),

@@ -1,4 +1,4 @@
-// The perception-failure world of DESIGN §3 (second case): a Dubins robot
+// The perception-failure world of docs/method.md §3 (second case): a Dubins robot
 // ẋ = cos θ, ẏ = sin θ, θ̇ = u drives to goal g_1, or to g_2 when its sensor
 // detects an obstacle; 10 000 noisy proportional-controller demonstrations
 // conditioned on the sensor bit train the planner; four deployments cross
@@ -19,7 +19,7 @@
 // 3.97 m). The robot's action per step is its heading at the end of the step
 // (kinematics.h), like the social-navigation robot.
 //
-// Constants and why: unit speed (DESIGN's ẋ = cos θ); |u| <= 1 rad/s and the
+// Constants and why: unit speed (docs/method.md §3's ẋ = cos θ); |u| <= 1 rad/s and the
 // controller of the social-navigation robot (gain 1 per step, 0.05 rad of
 // heading noise per step) so both studies share one robot; an obstacle of
 // 0.5 m radius (a person-sized box or a chair cluster) and a robot of 0.25 m
@@ -69,7 +69,7 @@ struct PerceptionWorldOptions {
   /// A goal is reached when the robot's path comes within this of it, m;
   /// finite, > 0.
   double goal_tolerance_m = 0.5;
-  /// The Dubins robot (motion must be kDubins); unit speed by DESIGN §3.
+  /// The Dubins robot (motion must be kDubins); unit speed by docs/method.md §3.
   AgentModel robot{Motion::kDubins, 1.0, 1.0};
   /// The noisy proportional controller of the demonstrations.
   HeadingController controller{1.0, 0.05};
@@ -82,7 +82,7 @@ struct PerceptionWorldOptions {
   std::string Validate() const;
 };
 
-/// One of the four deployment conditions of DESIGN §3.
+/// One of the four deployment conditions of docs/method.md §3.
 struct PerceptionCondition {
   bool obstacle_present = false;
   bool sensor_correct = true;
@@ -141,7 +141,7 @@ class PerceptionWorld {
 
   /// One demonstration under `sensor_bit`: T normals from `rng`.
   PerceptionDemo Sample(bool sensor_bit, Rng& rng) const;
-  /// `count` demonstrations (default 10 000, DESIGN §3), demonstration i from
+  /// `count` demonstrations (default 10 000, docs/method.md §3), demonstration i from
   /// Rng(DeriveSeed(seed, i)): its bit ~ Bernoulli(sensor_probability), then
   /// Sample. Throws InvalidInput for count < 0.
   std::vector<PerceptionDemo> Generate(int count = 10000, std::uint64_t seed = 0) const;

@@ -1,4 +1,4 @@
-// The rule-based generator of the social-navigation training data (DESIGN
+// The rule-based generator of the social-navigation training data (docs/method.md
 // §3): "10 000 joint trajectories, 6 timesteps each, fixed start positions,
 // two robot goals: human goes left if δ + ε < 1/3, right if δ + ε > 2/3, else
 // straight (a noisy proportional controller towards the chosen goal); the
@@ -23,7 +23,7 @@
 // bit from its seed, and any prefix or single trajectory can be regenerated
 // alone.
 //
-// Choices (DESIGN is silent): δ ~ U[0, 1] (the cue covers its range evenly);
+// Choices (not in the paper): δ ~ U[0, 1] (the cue covers its range evenly);
 // ε ~ N(0, 0.1²) (the cue is informative but not decisive near the band
 // edges: P(left | δ = 0.3) = Φ(0.33) = 0.63); g^R uniform over the two goals.
 // With the default world and these, the expected outcome frequencies are
@@ -44,7 +44,7 @@
 
 namespace hindsight::socialnav {
 
-/// The training-set size of DESIGN §3.
+/// The training-set size of docs/method.md §3.
 inline constexpr int kPaperDatasetSize = 10000;
 
 /// The rule-based generator's distributions (the world holds the geometry and

@@ -1,4 +1,4 @@
-// The social-navigation world of DESIGN §3 (the paper's hardware study): a
+// The social-navigation world of docs/method.md §3 (the paper's hardware study): a
 // Dubins robot must reach its goal g^R unless that would bring it close to a
 // pedestrian, then it takes the backup goal; the pedestrian walks to one of
 // three goals (left, straight, right) and leaks a behaviour cue δ ∈ [0, 1].
@@ -32,9 +32,9 @@
 // the options, never hard-coded: SocialNavWorld::NominalMinDistance.)
 //
 // Constants and why:
-//  - 2 Hz action rate, 6 steps (DESIGN §3 / the paper).
+//  - 2 Hz action rate, 6 steps (docs/method.md §3 / the paper).
 //  - Robot 1.0 m/s with |u| <= 1 rad/s: a small indoor robot (TurtleBot /
-//    Jackal class) and the unit speed of DESIGN's Dubins model; at 1 rad/s
+//    Jackal class) and the unit speed of docs/method.md §3's Dubins model; at 1 rad/s
 //    the turn from 0 to the 45° bearing of a goal takes under a second.
 //  - Pedestrian 1.2 m/s: typical free walking speed (1.2-1.4 m/s).
 //  - Controllers (kinematics.h HeadingController): robot gain 1 per step
@@ -61,7 +61,7 @@
 
 namespace hindsight::socialnav {
 
-/// The three human goals (DESIGN §3), from the pedestrian's point of view.
+/// The three human goals (docs/method.md §3), from the pedestrian's point of view.
 enum class HumanGoal { kLeft = 0, kStraight = 1, kRight = 2 };
 
 inline constexpr int kNumHumanGoals = 3;
@@ -172,7 +172,7 @@ class SocialNavWorld {
   /// `robot_goal` and the pedestrian for `human_goal`, m.
   double NominalMinDistance(HumanGoal human_goal, int robot_goal) const;
   /// NominalMinDistance < proximity_radius_m: heading for `robot_goal` would
-  /// bring the robot close to the pedestrian's path (DESIGN §3).
+  /// bring the robot close to the pedestrian's path (docs/method.md §3).
   bool Conflicts(HumanGoal human_goal, int robot_goal) const;
 
   /// The human goal an action trajectory went to: the goal whose nominal net

@@ -1,4 +1,4 @@
-# Real recorded tracks (DESIGN §3, issue 5 "real pedestrians"): loaders for
+# Real recorded tracks (docs/method.md §3, issue 5 "real pedestrians"): loaders for
 # CITR and ETH/UCY, resampling, the hardware log path (12 Hz -> SMA -> 2 Hz
 # headings), episodes placed into the social-navigation scene, and a per-source
 # summary of a data folder. No LibTorch.

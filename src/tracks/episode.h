@@ -1,4 +1,4 @@
-// Placing a real pedestrian into the social-navigation scene (DESIGN §3, issue
+// Placing a real pedestrian into the social-navigation scene (docs/method.md §3, issue
 // 5 "placed into the scene (aligned to the human's start and direction)").
 //
 // A HumanPath (hardware_path.h) is cut into episodes of N heading actions

@@ -1,4 +1,4 @@
-// The hardware log path of the social-navigation study (DESIGN §3): "human
+// The hardware log path of the social-navigation study (docs/method.md §3): "human
 // positions at 12 Hz from a 2-D lidar, in a map frame; a simple moving
 // average, resampled to the 2 Hz action rate; the action is the heading
 // between consecutive smoothed positions". Real recorded tracks (track.h) go

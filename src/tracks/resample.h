@@ -1,4 +1,4 @@
-// Bringing a recorded track to another rate (DESIGN §3: "CITR (30 Hz) reaches
+// Bringing a recorded track to another rate (docs/method.md §3: "CITR (30 Hz) reaches
 // 12 Hz by taking the nearest frames; ETH/UCY (2.5 Hz) only through explicit,
 // documented interpolation").
 //

@@ -1,5 +1,5 @@
-// Recorded human (and vehicle) tracks and their loaders (DESIGN §3, "real
-// pedestrians"; the files are described in shared/data/real/README.md).
+// Recorded human (and vehicle) tracks and their loaders (docs/method.md §3, "real
+// pedestrians"; the files and their sources: docs/socialnav.md, "The real-data folder").
 //
 // A Track is one agent's positions on a uniform time grid at the recording's
 // frame rate, from its first to its last observed frame, with an explicit mask:

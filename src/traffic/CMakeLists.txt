@@ -1,4 +1,4 @@
-# Traffic (DESIGN §2): reactive rule-based drivers (IDM, MOBIL, gap
+# Traffic (docs/method.md §2): reactive rule-based drivers (IDM, MOBIL, gap
 # acceptance, stopped vehicles) on a LaneNetwork, and the named behaviour
 # distributions of their parameters.
 hindsight_module(NAME traffic

@@ -27,7 +27,7 @@ struct Component {
   double p_no_lane_changes;
 };
 
-// DESIGN §2 defaults with modest spread.
+// docs/method.md §2 defaults with modest spread.
 constexpr Component kSource{"normal",   1.0,        {0.9, 1.1}, {2.5, 3.5}, {4.5, 5.5},
                             {1.2, 1.8}, {4.0, 6.0}, {0.0, 0.0}, {0.2, 0.2}, {1.5, 2.5},
                             {2.5, 3.5}, {3.5, 4.5}, {0.0, 0.0}, 0.0,        0.0};

@@ -1,4 +1,4 @@
-// Reactive rule-based traffic (DESIGN §2, the stand-in for BITS agents):
+// Reactive rule-based traffic (docs/method.md §2, the stand-in for BITS agents):
 // IDM car-following on the bumper-to-bumper gap in which the robot counts as a
 // leader, MOBIL lane changes, gap acceptance and yielding at intersections and
 // merges, stopped and parked vehicles; per-driver parameters drawn from a
@@ -121,7 +121,7 @@
 
 namespace hindsight {
 
-/// Intelligent Driver Model parameters (defaults: DESIGN §2).
+/// Intelligent Driver Model parameters (defaults: docs/method.md §2).
 struct IdmParams {
   double desired_speed_mps = 13.9;  ///< v0, > 0
   double max_accel_mps2 = 3.0;      ///< a, > 0
@@ -141,7 +141,7 @@ struct IdmParams {
 double IdmAcceleration(const IdmParams& p, double v_mps, double v_lead_mps, double gap_m,
                        double max_brake_mps2 = 9.0);
 
-/// MOBIL lane-change parameters (defaults: DESIGN §2).
+/// MOBIL lane-change parameters (defaults: docs/method.md §2).
 struct MobilParams {
   double politeness = 0.0;           ///< p (may be < 0: a driver that gains from others braking)
   double gain_threshold_mps2 = 0.2;  ///< Δa_th, >= 0
@@ -192,7 +192,7 @@ struct DriverParams {
 };
 
 /// A named distribution of DriverParams. L is the lane's speed limit.
-///   "source":     the predictors' training traffic, DESIGN §2 defaults with
+///   "source":     the predictors' training traffic, docs/method.md §2 defaults with
 ///                 modest spread (all uniform): v0 ∈ L·[0.9, 1.1], a ∈ [2.5, 3.5],
 ///                 b ∈ [4.5, 5.5], T ∈ [1.2, 1.8], s0 ∈ [4, 6], δ = 4, p = 0,
 ///                 Δa_th = 0.2, b_safe ∈ [1.5, 2.5], lane change ∈ [2.5, 3.5] s,

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "apps/hindsight/test/cli_harness.h"
+#include "core/test/real_data_dir.h"
 #include "report/test/xml_check.h"
 
 namespace hindsight {
@@ -35,14 +36,13 @@ int Count(const std::string& text, const std::string& needle) {
                                         std::sregex_iterator()));
 }
 
-// The real recordings, read in place (the repository has ../shared beside it).
-std::string RealData(const std::string& relative) {
-  return SourcePath("../shared/data/real/" + relative);
-}
-
-// The first `lines` lines of a real data file (cut at run time, never copied).
+// The first `lines` lines of the real data file `from` (relative to
+// $HINDSIGHT_DATA_DIR, core/test/real_data_dir.h; cut at run time, never copied).
+// Only for tests that start with HINDSIGHT_SKIP_WITHOUT_REAL_DATA().
 void CutExcerpt(const std::string& from, const fs::path& to, int lines) {
-  std::ifstream in(RealData(from));
+  const auto data = ::hindsight::testing::RealDataDir();
+  ASSERT_TRUE(data.has_value()) << ::hindsight::testing::RealDataSkipMessage();
+  std::ifstream in(*data / from);
   ASSERT_TRUE(in.good()) << from;
   fs::create_directories(to.parent_path());
   std::ofstream out(to);
@@ -153,6 +153,7 @@ TEST_F(SocialNavCliTest, RenderDrawsTheChosenDeploymentsSideBySide) {
 }
 
 TEST_F(SocialNavCliTest, RealPedestriansGoThroughTheHardwarePath) {
+  HINDSIGHT_SKIP_WITHOUT_REAL_DATA();
   CutExcerpt("citr/vci_front/front_interaction_01_traj_ped_filtered.csv",
              Path("data/citr/front_01_traj_ped_filtered.csv"), 1 + 3 * 206);
   CutExcerpt("eth_ucy/biwi_hotel.txt", Path("data/eth_ucy/hotel.txt"), 1500);

@@ -40,7 +40,7 @@ TEST(ExampleDatasetTest, ScenesAreValidLogs) {
 }
 
 // End to end: the example store scores to a regret distribution that is not
-// degenerate, and the fast reward agrees with the exact oracle (DESIGN §4.2:
+// degenerate, and the fast reward agrees with the exact oracle (docs/method.md §4.2:
 // 1e-5 relative to max(1, |score|)) on every scene and step score.
 TEST(ExampleDatasetTest, ScoresNonDegenerateAndFastMatchesExact) {
   const ExampleOptions o;

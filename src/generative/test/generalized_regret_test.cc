@@ -221,7 +221,7 @@ TEST(GeneralizedRegretTest, FlagsStepsWhoseHumanActionIsOutsideTheSupport) {
 }
 
 TEST(GeneralizedRegretTest, PerceptionCaseWithoutHumanDimensions) {
-  // DESIGN §3's second case in miniature: the robot's turn rate under the
+  // docs/method.md §3's second case in miniature: the robot's turn rate under the
   // true condition (obstacle: +0.6 rad/s) and under the sensor's reading.
   // Executed = the mean of the samples under the reading; candidates = the
   // samples under the truth; likelihoods from the truth's KDE.

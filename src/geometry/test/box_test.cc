@@ -64,7 +64,7 @@ bool PolygonsOverlap(const OrientedBox& a, const OrientedBox& b) {
 }
 
 TEST(SeparatingAxisGapTest, UnitSquaresCornerToCornerIsNotEuclidean) {
-  // DESIGN §4.2's example: unit squares offset by (3, 3): d = 2, Euclidean 2.83.
+  // docs/method.md §4.2's example: unit squares offset by (3, 3): d = 2, Euclidean 2.83.
   const OrientedBox a{{0, 0}, 0.0, 0.5, 0.5};
   const OrientedBox b{{3, 3}, 0.0, 0.5, 0.5};
   EXPECT_DOUBLE_EQ(SeparatingAxisGap(a, b), 2.0);

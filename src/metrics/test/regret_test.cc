@@ -129,7 +129,7 @@ TEST(ChoiceProbabilitiesTest, ThrowsOnSizeMismatchOrEmpty) {
   EXPECT_THROW(ChoiceProbabilities(none, 1.0, none), InvalidInput);
 }
 
-// The paper's illustrative point (DESIGN §1: RM 11.4 vs 11.7 ranks two scenes
+// The paper's illustrative point (docs/method.md §1: RM 11.4 vs 11.7 ranks two scenes
 // the wrong way round, GRM 0.56 vs 0.34 the right way). Our own vectors, beta = 1:
 //
 //   Scene A: rewards {0, -11.4}, executed 1.

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/test/error_of.h"
+#include "core/test/real_data_dir.h"
 #include "navstudy/test/temp_dir.h"
 #include "socialnav/kinematics.h"
 #include "socialnav/rule_based.h"
@@ -21,13 +22,14 @@ using ::hindsight::testing::ErrorOf;
 using socialnav::HumanGoal;
 using ::testing::HasSubstr;
 
-// The real recordings, read in place (the repository has ../shared beside it).
-const std::string kRealData = std::string(HINDSIGHT_SOURCE_DIR) + "/../shared/data/real";
-
-// The first `lines` lines of a real data file, written to `to` (tests cut
-// their excerpts at run time; the data README asks not to copy the files).
+// The first `lines` lines of the real data file `from` (relative to
+// $HINDSIGHT_DATA_DIR, core/test/real_data_dir.h), written to `to`: tests cut their
+// excerpts at run time and never copy the files. Only for tests that start with
+// HINDSIGHT_SKIP_WITHOUT_REAL_DATA().
 void CutExcerpt(const std::string& from, const fs::path& to, int lines) {
-  std::ifstream in(kRealData + "/" + from);
+  const auto data = ::hindsight::testing::RealDataDir();
+  ASSERT_TRUE(data.has_value()) << ::hindsight::testing::RealDataSkipMessage();
+  std::ifstream in(*data / from);
   ASSERT_TRUE(in.good()) << from;
   fs::create_directories(to.parent_path());
   std::ofstream out(to);
@@ -150,6 +152,7 @@ TEST(RobotGoalRuleTest, NamesParse) {
 }
 
 TEST_F(DeploymentsTest, ARealCitrTrackIsPlacedIntoTheSceneAndDeployed) {
+  HINDSIGHT_SKIP_WITHOUT_REAL_DATA();
   // Two pedestrians of a CITR recording (206 frames each at 29.97 Hz).
   CutExcerpt("citr/vci_front/front_interaction_01_traj_ped_filtered.csv",
              dir_ / "citr" / "front_01_traj_ped_filtered.csv", 1 + 2 * 206);
@@ -192,6 +195,7 @@ TEST_F(DeploymentsTest, ARealCitrTrackIsPlacedIntoTheSceneAndDeployed) {
 }
 
 TEST_F(DeploymentsTest, EthUcyNeedsExplicitInterpolation) {
+  HINDSIGHT_SKIP_WITHOUT_REAL_DATA();
   CutExcerpt("eth_ucy/biwi_hotel.txt", dir_ / "eth_ucy" / "hotel.txt", 1500);
   const std::vector<tracks::TrackFile> files = ResolveTrackInputs({dir_ / "eth_ucy" / "hotel.txt"});
   ASSERT_EQ(files.size(), 1u);

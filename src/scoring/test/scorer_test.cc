@@ -98,7 +98,7 @@ TEST(ScorerTest, ScoresAgainstTheObservedFutureNotThePrediction) {
   EXPECT_EQ(s.evaluations, 3u * 10u * 1u);
 }
 
-// Candidate row h is the ego at step + h + 1 (DESIGN §4.1) and is scored
+// Candidate row h is the ego at step + h + 1 (docs/method.md §4.1) and is scored
 // against the humans' observed rows at the same steps. A human closing in at
 // 2 m per step makes a one-row shift change the collision term a lot.
 TEST(ScorerTest, CandidateRowsMeetTheObservedRowsOfTheSameSteps) {

@@ -151,7 +151,7 @@ TEST(PerceptionRuleSamplerTest, SamplesTheDemonstratorUnderTheBit) {
     const PerceptionDemo d = sampler.world().Sample(true, by_hand);
     for (int t = 0; t < 8; ++t) ASSERT_EQ(s.at(i, t, 0), d.headings_rad[t]);
   }
-  // DESIGN §3: the executed trajectory is the mean of the samples under the
+  // docs/method.md §3: the executed trajectory is the mean of the samples under the
   // reading; it reaches the same goal.
   const ActionTrajectory mean = MeanRobotTrajectory(s);
   EXPECT_EQ(sampler.world().ReachedGoal(mean.values), kObstacleGoal);

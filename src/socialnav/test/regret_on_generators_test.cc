@@ -1,6 +1,6 @@
 // Generalized regret (generative/) run on the rule-based generators themselves
 // ("the planner = the data-generating process"): the paper's qualitative
-// social-navigation cases and DESIGN §3's four perception deployments, before
+// social-navigation cases and docs/method.md §3's four perception deployments, before
 // any learned model exists.
 #include <gtest/gtest.h>
 
@@ -59,7 +59,7 @@ TEST(RegretOnGeneratorsTest, MispredictionIntoCloseProximityScoresHighest) {
 }
 
 TEST(RegretOnGeneratorsTest, PerceptionRegretIsLowWhenTheSensorIsRightAndHighWhenWrong) {
-  // DESIGN §3: 500 samples under the sensor's reading give the executed
+  // docs/method.md §3: 500 samples under the sensor's reading give the executed
   // trajectory (their mean), 500 under the truth the likelihood and the
   // candidates.
   const PerceptionRuleSampler sampler;

@@ -27,7 +27,7 @@ void ExpectBinomial(int count, int n, double p, double z, const std::string& wha
       << what << ": " << count << " of " << n << ", expected p = " << p;
 }
 
-// The 10 000-trajectory training set of DESIGN §3, generated once.
+// The 10 000-trajectory training set of docs/method.md §3, generated once.
 const std::vector<SocialNavDemo>& PaperDataset() {
   static const std::vector<SocialNavDemo> demos = RuleBasedGenerator().Generate();
   return demos;

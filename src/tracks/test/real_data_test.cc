@@ -1,6 +1,6 @@
-// The loaders and the hardware path on the real recordings of
-// shared/data/real (read in place, never copied: the repository's CI has
-// ../shared beside it).
+// The loaders and the hardware path on the real recordings in
+// $HINDSIGHT_DATA_DIR (core/test/real_data_dir.h; read in place, never copied).
+// Without the data every test here is skipped with one line.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/test/real_data_dir.h"
 #include "tracks/episode.h"
 #include "tracks/hardware_path.h"
 #include "tracks/resample.h"
@@ -23,19 +24,18 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const std::filesystem::path& DataDir() {
-  static const std::filesystem::path dir =
-      std::filesystem::path(HINDSIGHT_SOURCE_DIR) / ".." / "shared" / "data" / "real";
-  return dir;
-}
-
+// Every test needs the data: the fixture skips the whole suite without them.
 class RealDataTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_TRUE(std::filesystem::is_directory(DataDir()))
-        << "the real-track data is expected at " << DataDir()
-        << " (the repository with ../shared beside it)";
+    HINDSIGHT_SKIP_WITHOUT_REAL_DATA();
+    data_dir_ = *::hindsight::testing::RealDataDir();
   }
+  /// The real-data folder (the one that holds citr/ and eth_ucy/).
+  const std::filesystem::path& DataDir() const { return data_dir_; }
+
+ private:
+  std::filesystem::path data_dir_;
 };
 
 double Median(std::vector<double> v) {
