@@ -4,7 +4,8 @@
 #   driving/     the driving study with the IDM-rollout predictor: overlaps and
 #                rank correlations of the metrics' failure sets (scripts/main.sh)
 #   socialnav/   the social-navigation cases and the perception study
-#                (scripts/socialnav.sh)
+#                (scripts/socialnav.sh; its real pedestrian tracks come from
+#                HINDSIGHT_DATA_DIR and are skipped, with one line, without it)
 #   source.db, base.pt   200 source scenes and the learned base predictor trained
 #                        on them (docs/casestudy.md: why 200, not 1000)
 #   casestudy-96/        the fine-tuning case study, the paper's protocol (N = 96)
@@ -42,7 +43,13 @@ run casestudy --model base.pt --source-data source.db --out casestudy-480 --scen
   --holdout-high 20 --holdout-low 80 --all-size 76 --replicates 2 --no-ablations --dose 0,20 \
   --title "N = 480 (powered: 20 + 80 held out)"
 stage "report"
-run score casestudy-96/deploy.db --closed-loop --out casestudy-96/scores-closed-loop.csv --quiet
-run report casestudy-96/deploy.db --scores casestudy-96/scores-closed-loop.csv \
-  --casestudy casestudy-96 --casestudy casestudy-480 --out report.html
+# On top: the driving study's store (the paper's overlap figure is the IDM
+# predictor's), both case studies and the social-navigation and perception
+# figures. Each case-study folder has its own report.html over the learned
+# predictor's deployment.
+run report driving/deploy.db --scores driving/scores.csv --casestudy casestudy-96 \
+  --casestudy casestudy-480 --renders driving-renders \
+  --figure "Social navigation (the paper's Figure 3): nominal, harmless misprediction and close proximity, scored by generalized regret over the VQ-VAE planner's samples=socialnav/figure3.svg" \
+  --figure "Perception failures: the CVAE planner's generalized regret under four perception conditions=socialnav/perception.svg" \
+  --out report.html
 echo "paper: done in $((SECONDS - start)) s; open $paper/report.html"

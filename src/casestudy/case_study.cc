@@ -25,6 +25,7 @@
 #include "learned/training.h"
 #include "metrics/mining.h"
 #include "metrics/score_table.h"
+#include "report/dataset_report.h"
 #include "scenarios/scenarios.h"
 #include "scoring/scorer.h"
 #include "sim/suite_runner.h"
@@ -412,6 +413,7 @@ CaseStudyResult RunCaseStudy(const std::string& base_model, const std::string& d
     auto source = OpenSceneSource({path("deploy.db")});
     ScoreOptions so;
     so.threads = threads;
+    so.closed_loop = true;  // the report's failure table shows them
     ScoreScenes(*source, so, &scores, nullptr, nullptr);
     WriteFileAtomically(path("scores.csv"), ScoreTableToCsv(scores));
     stage.Ran();
@@ -738,6 +740,14 @@ CaseStudyResult RunCaseStudy(const std::string& base_model, const std::string& d
   WriteFileAtomically(result.tables_json, doc.dump(1) + "\n");
   WriteFileAtomically(path("tables.md"), Markdown(result, options, title));
   Say(log, fmt::format("tables -> {}, {}", result.tables_json, path("tables.md")));
+
+  // 7. The page over the deployment and the tables (report/dataset_report.h).
+  const std::filesystem::path study[] = {dir};
+  const DatasetReportSummary page =
+      WriteDatasetReport(path("deploy.db"), path("scores.csv"), study, path("report.html"), {});
+  result.report_html = page.page.string();
+  Say(log,
+      fmt::format("report -> {} ({} scene pages)", result.report_html, page.scene_pages.size()));
   return result;
 }
 

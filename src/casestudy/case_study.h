@@ -4,7 +4,7 @@
 // of the predictor on the sets the protocol names (protocol.h), re-deploy
 // every model on the held-out scenes with traffic replicates, measure open-
 // and closed-loop errors, and write the tables (summary.h) with the paper's
-// numbers beside ours. docs/casestudy.md describes every step and file.
+// numbers beside ours, and the report page. docs/casestudy.md describes every step and file.
 //
 // Resumable: every artefact lives under `dir` and is reused when present
 // (stores keep their scenes, models and open-loop results are files written
@@ -17,6 +17,8 @@
 //   dir/redeploy/<model>-r<R>.db   re-deployments on the held-out scenes
 //   dir/openloop/<model>.json open-loop errors per split
 //   dir/tables.json, dir/tables.md   the results, and the rows they come from
+//   dir/report.html, dir/renders/     the page over the base deployment with the
+//                             tables (report/dataset_report.h), its failure scenes' pages
 #pragma once
 
 #include <cstdio>
@@ -56,6 +58,7 @@ struct CaseStudyResult {
   Tables tables;
   std::vector<StageTime> stages;
   std::string tables_json;  ///< path of the written tables.json
+  std::string report_html;  ///< path of the written report.html
 };
 
 /// Runs (or resumes) the case study of `base_model` (a hindsight.predictor/1

@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "io/score_files.h"
 #include "io/store.h"
@@ -439,6 +439,25 @@ std::string FailureTable(const ScoreTable& t, const MineResult& failures,
   return out + "<p class=\"note\">" + EscapeXml(note) + "</p>\n";
 }
 
+// --- further figures ----------------------------------------------------------------
+
+// Each figure as an <img> with a data: URI: an SVG inlined into the page
+// would share its <style> rules and ids with the page and with the others.
+std::string FiguresSection(const std::vector<ReportFigure>& figures) {
+  std::string out = "<section id=\"figures\">\n<h2>Further figures</h2>\n";
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    const ReportFigure& f = figures[i];
+    out += fmt::format(
+        "<figure id=\"figure-{}\"><div class=\"tw\"><img src=\"data:image/svg+xml;base64,{}\" "
+        "alt=\"{}\"/></div>\n<figcaption><b>Figure {}.</b> {} <span class=\"note\">({})</span>"
+        "</figcaption></figure>\n",
+        i + 1, Base64(f.svg), EscapeXml(f.caption), i + 1, EscapeXml(f.caption),
+        EscapeXml(f.source));
+  }
+  out += "</section>\n";
+  return out;
+}
+
 // --- the header ---------------------------------------------------------------------
 
 std::string Header(const ScoreTable& t, const std::vector<double>& grm, const MineResult& failures,
@@ -508,6 +527,7 @@ std::string Header(const ScoreTable& t, const std::vector<double>& grm, const Mi
   for (std::size_t i = 0; i < in.case_studies.size(); ++i)
     items.push_back({fmt::format("casestudy-{}", i + 1),
                      fmt::format("Case study {}: {}", i + 1, in.case_studies[i].title)});
+  if (!in.figures.empty()) items.push_back({"figures", "Further figures"});
   for (const auto& [id, title] : items)
     out += fmt::format("<li><a href=\"#{}\">{}</a></li>\n", id, EscapeXml(title));
   out += "</ol>\n</nav>\n";
@@ -599,33 +619,32 @@ std::string RenderDatasetReportHtml(const ScoreTable& t, const DatasetReportInpu
   for (std::size_t i = 0; i < in.case_studies.size(); ++i)
     out += RenderCaseStudySection(in.case_studies[i], static_cast<int>(i) + 1);
 
+  if (!in.figures.empty()) out += FiguresSection(in.figures);
+
   out +=
       "<p class=\"note\">Written by hindsight report. Self-contained: no scripts, no external "
       "resources.</p>\n</body>\n</html>\n";
   return out;
 }
 
-namespace {
-
-void WriteFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) ThrowIo("{}: cannot write", path.string());
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  if (!out.flush()) ThrowIo("{}: write failed", path.string());
-}
-
-}  // namespace
-
 DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
                                         const std::filesystem::path& scores,
                                         std::span<const std::filesystem::path> case_study_dirs,
                                         const std::filesystem::path& out,
-                                        const DatasetReportOptions& options) {
+                                        const DatasetReportOptions& options,
+                                        std::span<const ReportFigureFile> figures) {
   if (const std::string why = options.Validate(); !why.empty())
     ThrowInvalid("report options: {}", why);
+  DatasetReportInputs in;
+  for (const ReportFigureFile& f : figures) {
+    std::string svg = ReadWholeFile(f.svg.string());
+    if (svg.find("<svg") == std::string::npos)
+      ThrowInvalid("{}: not an SVG document (no <svg> element)", f.svg.string());
+    in.figures.push_back({f.caption.empty() ? f.svg.filename().string() : f.caption, f.svg.string(),
+                          std::move(svg)});
+  }
   const DeploymentStore s = DeploymentStore::Open(store, DeploymentStore::Mode::kReadOnly);
   const ScoreTable table = ReadScoreTable(scores);
-  DatasetReportInputs in;
   in.store_path = store.string();
   in.scores_path = scores.string();
   const std::vector<std::string> ids = s.SceneIds();
@@ -645,6 +664,7 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
   summary.scenes = table.scenes.size();
   summary.failures = failures.scenes.size();
   summary.case_studies = in.case_studies.size();
+  summary.figures = in.figures.size();
   const std::filesystem::path folder = out.parent_path();
 
   if (!options.renders_dir.empty() && !failures.scenes.empty()) {
@@ -669,13 +689,13 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
       names.insert(name);
       const Deployment d = s.GetScene(id);
       const std::filesystem::path page = dir / name;
-      WriteFile(page, RenderSceneHtml(d, render, in.store_path));
+      WriteFileAtomically(page.string(), RenderSceneHtml(d, render, in.store_path));
       summary.scene_pages.push_back(page);
       in.scene_pages[id] = (std::filesystem::path(options.renders_dir) / name).generic_string();
     }
   }
   const std::string html = RenderDatasetReportHtml(table, in, options);
-  WriteFile(out, html);
+  WriteFileAtomically(out.string(), html);
   summary.page_bytes = html.size();
   return summary;
 }

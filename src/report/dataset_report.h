@@ -19,7 +19,11 @@
 //      when the table has them, closed-loop measures, each linked to its
 //      animated replan page (report/render.h) [failures, failure-table];
 //   6. one section per case study (report/casestudy_report.h)
-//      [casestudy-1, casestudy-2, ...].
+//      [casestudy-1, casestudy-2, ...];
+//   7. when given, further figures: SVG files made elsewhere (the
+//      social-navigation and perception figures of scripts/paper.sh), each
+//      embedded as a data: image so that its styles and ids stay its own
+//      [figures, figure-1, figure-2, ...].
 #pragma once
 
 #include <array>
@@ -58,6 +62,13 @@ struct DatasetReportOptions {
   std::string Validate() const;
 };
 
+/// A figure made elsewhere, shown in the page's "Further figures" section.
+struct ReportFigure {
+  std::string caption;  ///< plain text
+  std::string source;   ///< where it came from (shown under it)
+  std::string svg;      ///< the SVG document
+};
+
 /// What the page says besides the scores.
 struct DatasetReportInputs {
   std::string store_path;        ///< the store that was scored (shown, not read)
@@ -69,6 +80,14 @@ struct DatasetReportInputs {
   /// Scene id -> the relative link of its replan page; a failure scene not
   /// in the map is listed without a link.
   std::map<std::string, std::string> scene_pages;
+  std::vector<ReportFigure> figures;  ///< further figures, in order
+};
+
+/// A further figure to read from a file: its caption (empty: the file's
+/// name) and the SVG file.
+struct ReportFigureFile {
+  std::string caption;
+  std::filesystem::path svg;
 };
 
 /// The closed-loop columns the failure table shows when the score table has
@@ -95,20 +114,23 @@ struct DatasetReportSummary {
   std::size_t failures = 0;                        ///< scenes in the failure table
   std::vector<std::filesystem::path> scene_pages;  ///< the replan pages written
   std::size_t case_studies = 0;                    ///< sections
+  std::size_t figures = 0;                         ///< further figures
 };
 
 /// Reads the store (read-only) and the score table (CSV or JSON), reads
-/// `case_study_dirs`/tables.json, writes the report to `out` and, unless
+/// `case_study_dirs`/tables.json and the `figures`' SVG files, writes the
+/// report to `out` and, unless
 /// options.renders_dir is empty, the failure scenes' replan pages
 /// (RenderSceneHtml, opened at their highest-GRM replan) into
 /// out's folder / renders_dir. Throws InvalidInput for invalid options, a
 /// score table without grm_avg, a failure scene missing from the store (with
-/// renders) or a bad tables.json; IoError when a file cannot be read or
-/// written.
+/// renders), a bad tables.json or a figure file that is not an SVG document;
+/// IoError when a file cannot be read or written.
 DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
                                         const std::filesystem::path& scores,
                                         std::span<const std::filesystem::path> case_study_dirs,
                                         const std::filesystem::path& out,
-                                        const DatasetReportOptions& options);
+                                        const DatasetReportOptions& options,
+                                        std::span<const ReportFigureFile> figures = {});
 
 }  // namespace hindsight

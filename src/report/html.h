@@ -32,4 +32,7 @@ std::string HtmlTable(std::string_view id, std::string_view caption,
                       const std::vector<std::vector<std::string>>& rows,
                       std::span<const std::size_t> group_starts = {});
 
+/// `bytes` in Base64 (RFC 4648, with padding), e.g. for a data: URI.
+std::string Base64(std::string_view bytes);
+
 }  // namespace hindsight

@@ -801,5 +801,40 @@ TEST_F(CliTest, ScoreClosedLoopAddsTheMeasuresAsColumns) {
     for (const auto& m : measures) EXPECT_EQ(row.at(example.Column(m)), "") << m;
 }
 
+TEST_F(CliTest, ReportWritesOnePageWithItsSceneLinksAndFurtherFigures) {
+  RunOk({"example", "--out", "demo.db"});
+  RunOk({"score", "demo.db", "--out", "s.csv", "--quiet"});
+  RunOk({"render", "demo.db", "--scene", "cut-in-0002", "--out", "scene.svg"});
+  const RunResult r = RunOk({"report", "demo.db", "--scores", "s.csv", "--top", "2", "--figure",
+                             "scene.svg", "--figure", "A cut-in=scene.svg", "--out", "r.html"});
+  EXPECT_THAT(r.err, HasSubstr("report: wrote r.html (8 scenes, 2 failures, 0 case studies, 2 "
+                               "further figures"));
+  EXPECT_THAT(r.err, HasSubstr("and 2 scene pages in renders/"));
+  const std::string page = ReadFile(Path("r.html"));
+  EXPECT_THAT(page, HasSubstr("<section id=\"figures\">"));
+  EXPECT_THAT(page, HasSubstr("<figure id=\"figure-2\">"));
+  EXPECT_THAT(page, HasSubstr("data:image/svg+xml;base64,"));
+  EXPECT_THAT(page, HasSubstr("<b>Figure 1.</b> scene.svg"));
+  EXPECT_THAT(page, HasSubstr("<b>Figure 2.</b> A cut-in"));
+  EXPECT_THAT(page, Not(HasSubstr("http")));  // nothing to fetch
+  EXPECT_EQ(std::distance(fs::directory_iterator(Path("renders")), fs::directory_iterator()), 2);
+
+  // Bad figures: not .svg, missing, not an SVG document.
+  const RunResult png =
+      Run({"report", "demo.db", "--scores", "s.csv", "--figure", "x.png", "--out", "r2.html"});
+  EXPECT_EQ(png.exit_code, kUsageError);
+  EXPECT_THAT(png.err, HasSubstr("--figure"));
+  const RunResult missing =
+      Run({"report", "demo.db", "--scores", "s.csv", "--figure", "none.svg", "--out", "r2.html"});
+  EXPECT_EQ(missing.exit_code, kIoError);
+  EXPECT_THAT(missing.err, HasSubstr("none.svg"));
+  WriteFile(Path("fake.svg"), "hello");
+  const RunResult fake =
+      Run({"report", "demo.db", "--scores", "s.csv", "--figure", "fake.svg", "--out", "r2.html"});
+  EXPECT_EQ(fake.exit_code, kInvalidInput);
+  EXPECT_THAT(fake.err, HasSubstr("fake.svg: not an SVG document"));
+  EXPECT_FALSE(fs::exists(Path("r2.html")));
+}
+
 }  // namespace
 }  // namespace hindsight

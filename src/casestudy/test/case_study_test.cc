@@ -124,6 +124,12 @@ TEST(CaseStudyTest, TablesAgreeWithTheirRowsAndRerunsReuseEverything) {
   EXPECT_FALSE(t["tests"].empty());
   EXPECT_EQ(t["dose_response"].size(), 3u);
   EXPECT_TRUE(fs::exists(dir + "/tables.md"));
+  // The page: the deployment's figures with the tables as a case-study section.
+  ASSERT_EQ(r.report_html, dir + "/report.html");
+  const std::string page = ReadWholeFile(r.report_html);
+  EXPECT_NE(page.find("id=\"grm-distribution\""), std::string::npos);
+  EXPECT_NE(page.find("id=\"casestudy-1\""), std::string::npos);
+  EXPECT_NE(page.find("title=\"min_separation_m\""), std::string::npos);  // closed-loop columns
 
   // A rerun reuses every artefact and writes the same tables.
   const CaseStudyResult again = RunCaseStudy(BaseModel(), dir, Tiny(), nullptr);

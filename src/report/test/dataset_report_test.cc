@@ -13,6 +13,7 @@
 #include "metrics/failure_sets.h"
 #include "metrics/overlap.h"
 #include "report/chart.h"
+#include "report/html.h"
 #include "report/test/report_fixture.h"
 #include "report/test/xml_check.h"
 
@@ -127,6 +128,35 @@ TEST(DatasetReportTest, HasEverySectionFigureAndTableAndIsWellFormed) {
   EXPECT_THAT(html, HasSubstr("6 scenes scored, 5 with a GRM value"));
   EXPECT_THAT(html, HasSubstr("maximum 0.120; 2 scenes above 0.01"));
   EXPECT_THAT(html, Not(HasSubstr("Warning")));
+}
+
+TEST(Base64Test, Rfc4648Vectors) {
+  EXPECT_EQ(Base64(""), "");
+  EXPECT_EQ(Base64("f"), "Zg==");
+  EXPECT_EQ(Base64("fo"), "Zm8=");
+  EXPECT_EQ(Base64("foo"), "Zm9v");
+  EXPECT_EQ(Base64("foob"), "Zm9vYg==");
+  EXPECT_EQ(Base64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(Base64("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(Base64(std::string("\xff\x00\xfe", 3)), "/wD+");
+}
+
+TEST(DatasetReportTest, FurtherFiguresAreEmbeddedAsImagesInTheirOwnSection) {
+  DatasetReportInputs in = HandInputs();
+  EXPECT_THAT(RenderDatasetReportHtml(HandTable(), in, Top2()), Not(HasSubstr("id=\"figures\"")));
+  const std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\"><style>p{}</style></svg>";
+  in.figures = {{"Figure 3 & more", "sn/figure3.svg", svg}, {"perception", "p.svg", svg}};
+  const std::string html = RenderDatasetReportHtml(HandTable(), in, Top2());
+  const auto xml = testing::CheckXml(html);
+  ASSERT_TRUE(xml.ok()) << xml.error;
+  EXPECT_THAT(html, HasSubstr("<a href=\"#figures\">Further figures</a>"));
+  EXPECT_EQ(xml.elements.at("img"), 2);
+  EXPECT_EQ(xml.elements.at("svg"), 4);  // the embedded ones are images, not inline SVG
+  EXPECT_THAT(html, HasSubstr("<figure id=\"figure-1\">"));
+  EXPECT_THAT(html, HasSubstr("src=\"data:image/svg+xml;base64," + Base64(svg) + "\""));
+  EXPECT_THAT(html, HasSubstr("<b>Figure 1.</b> Figure 3 &amp; more"));
+  EXPECT_THAT(html, HasSubstr("(sn/figure3.svg)"));
+  EXPECT_THAT(html, Not(HasSubstr("<style>p{}")));  // its styles stay inside the image
 }
 
 TEST(DatasetReportTest, IsSelfContained) {
