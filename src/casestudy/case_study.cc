@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -199,6 +200,7 @@ Json CellJson(const Cell& c) {
       break;
   }
   if (!std::isfinite(c.number)) return nullptr;
+  if (c.count) return static_cast<std::int64_t>(c.number);
   return c.number;
 }
 
@@ -224,6 +226,14 @@ std::string CellText(const FlatRow& row, const std::string& key, int digits = 3)
   if (c->kind == Cell::Kind::kText) return c->text;
   if (c->kind == Cell::Kind::kFlag) return c->flag ? "yes" : "no";
   return Fmt(c->number, digits);
+}
+
+// A p-value: four decimals, or two significant digits below 1e-4 (the
+// smallest p of 20 scenes is 2^-20 ≈ 9.5e-07, not "0.0000").
+std::string PValueText(const FlatRow& row, const std::string& key) {
+  const Cell* c = Find(row, key);
+  if (!c || c->kind != Cell::Kind::kNumber || !(c->number < 1e-4)) return CellText(row, key, 4);
+  return fmt::format("{:.1e}", c->number);
 }
 
 // "mean ± std" from two cells (just the mean when the std is NaN: one seed).
@@ -318,7 +328,7 @@ std::string Markdown(const CaseStudyResult& r, const CaseStudyOptions& o,
   for (const FlatRow& row : r.tables.tests)
     md += fmt::format("| {} | {} | {} | {} | {} |\n", CellText(row, "name"),
                       CellText(row, "scenes", 0), CellText(row, "statistic", 4),
-                      CellText(row, "p_value", 4), CellText(row, "min_p", 4));
+                      PValueText(row, "p_value"), PValueText(row, "min_p"));
   md += "\n## Dose–response: held-out high-regret scenes\n\n";
   md += fmt::format("Base model: collision cost {}.\n\n", Fmt(r.tables.dose_base));
   md +=

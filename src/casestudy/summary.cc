@@ -77,6 +77,11 @@ Cell Num(std::string key, double v) {
   c.number = v;
   return c;
 }
+Cell Count(std::string key, double n) {
+  Cell c = Num(std::move(key), n);
+  c.count = true;
+  return c;
+}
 Cell Text(std::string key, std::string v) {
   Cell c;
   c.key = std::move(key);
@@ -229,7 +234,7 @@ Tables Summarize(const std::vector<SceneRow>& rows, const std::vector<OpenLoopRo
       const auto [pa, pf] = PaperTable1(method, split);
       t.table1.push_back(
           {Text("method", method), Text("split", split),
-           Num("seeds", static_cast<double>(r.size())), Num("best_ade_m", best->ade_m),
+           Count("seeds", static_cast<double>(r.size())), Num("best_ade_m", best->ade_m),
            Num("best_fde_m", best->fde_m), Num("mean_ade_m", a.mean), Num("std_ade_m", a.std),
            Num("mean_fde_m", f.mean), Num("std_fde_m", f.std),
            Num("best_min_ade_m", best_min->min_ade_m), Num("best_min_fde_m", best_min->min_fde_m),
@@ -250,8 +255,8 @@ Tables Summarize(const std::vector<SceneRow>& rows, const std::vector<OpenLoopRo
         OverSeeds(rows, models, group, [](const ModelMeasures& m) { return m.severity_scene; });
     const MeanStd g =
         OverSeeds(rows, models, group, [](const ModelMeasures& m) { return m.regret; });
-    return FlatRow{Num("seeds", static_cast<double>(models.size())),
-                   Num("scenes", MeasureModel(rows, models.front(), group).scenes),
+    return FlatRow{Count("seeds", static_cast<double>(models.size())),
+                   Count("scenes", MeasureModel(rows, models.front(), group).scenes),
                    Num("collision_cost_mean", c.mean),
                    Num("collision_cost_std", c.std),
                    Num("severity_pooled_mean", sp.mean),
@@ -311,11 +316,11 @@ Tables Summarize(const std::vector<SceneRow>& rows, const std::vector<OpenLoopRo
       ThrowInvalid("case study rows: {} and {} cover different {} scenes", a, b, group);
     const BootstrapCi ci = PairedBootstrapMeanDiff(
         va.values, vb.values, options.bootstrap_resamples, DeriveSeed(options.seed, ++stream));
-    t.contrasts.push_back({Text("group", group), Text("measure", measure), Text("a", a),
-                           Text("b", b), Num("estimate", ci.estimate), Num("ci_low", ci.low),
-                           Num("ci_high", ci.high), Num("distinct_outcomes", ci.distinct_outcomes),
-                           Flag("testable", ci.testable),
-                           Num("scenes", static_cast<double>(va.scenes.size()))});
+    t.contrasts.push_back(
+        {Text("group", group), Text("measure", measure), Text("a", a), Text("b", b),
+         Num("estimate", ci.estimate), Num("ci_low", ci.low), Num("ci_high", ci.high),
+         Count("distinct_outcomes", ci.distinct_outcomes), Flag("testable", ci.testable),
+         Count("scenes", static_cast<double>(va.scenes.size()))});
   };
   for (const std::string& group : Groups()) {
     if (!HasGroup(rows, group) || !has_method(kBase)) continue;
@@ -338,7 +343,7 @@ Tables Summarize(const std::vector<SceneRow>& rows, const std::vector<OpenLoopRo
     t.tests.push_back({Text("name", name), Text("group", group), Text("measure", measure),
                        Text("a", a), Text("b", b), Num("statistic", p.statistic),
                        Num("p_value", p.p_value), Num("min_p", p.min_p), Flag("exact", p.exact),
-                       Num("scenes", p.n)});
+                       Count("scenes", p.n)});
   };
   if (has_method(kHigh) && has_method(kRandom) && has_method(kBase)) {
     for (const std::string& group : Groups()) {
@@ -369,8 +374,8 @@ Tables Summarize(const std::vector<SceneRow>& rows, const std::vector<OpenLoopRo
       const MeanStd g =
           OverSeeds(rows, models, "high", [](const ModelMeasures& m) { return m.regret; });
       t.dose_response.push_back(
-          {Num("high_scenes", d), Text("method", method),
-           Num("seeds", static_cast<double>(models.size())), Num("collision_cost_mean", c.mean),
+          {Count("high_scenes", d), Text("method", method),
+           Count("seeds", static_cast<double>(models.size())), Num("collision_cost_mean", c.mean),
            Num("collision_cost_std", c.std), Num("regret_mean", g.mean), Num("regret_std", g.std)});
     }
   }

@@ -77,11 +77,14 @@ struct Cell {
   std::string key;
   enum class Kind { kNumber, kText, kFlag } kind = Kind::kNumber;
   double number = 0.0;
+  bool count = false;  ///< a whole number (seeds, scenes, ...): written as an integer
   std::string text;
   bool flag = false;
 };
 using FlatRow = std::vector<Cell>;
 Cell Num(std::string key, double v);
+/// A number that counts something (written as a JSON integer).
+Cell Count(std::string key, double n);
 Cell Text(std::string key, std::string v);
 Cell Flag(std::string key, bool v);
 /// The cell `key` of `row`, or nullptr.
