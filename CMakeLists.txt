@@ -13,6 +13,10 @@ option(HINDSIGHT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSaniti
 option(HINDSIGHT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HINDSIGHT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HINDSIGHT_BUILD_CLI "Build the hindsight command-line tool and its end-to-end tests" ON)
+option(HINDSIGHT_WITH_TORCH "Build the LibTorch plugin libhindsight_torch.so (learned predictor, VQ-VAE, CVAE)" ON)
+# Every module is a static library; the LibTorch plugin (a shared library)
+# links some of them, so all are position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -30,8 +34,11 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
-# LibTorch (Debian libtorch-dev, CPU): only src/learned includes it.
-find_package(Torch REQUIRED)
+# LibTorch (Debian libtorch-dev, CPU): only the plugin src/torchplugin/ includes
+# and links it (core/plugin.h).
+if(HINDSIGHT_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
 if(HINDSIGHT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -41,9 +48,15 @@ endif()
 include(cmake/HindsightModule.cmake)
 
 # Modules, bottom-up. Each may depend only on modules listed before it.
-foreach(module core geometry map dynamics log reward metrics io scoring traffic prediction
-               planning scenarios sim learned generative tracks socialnav navstudy genplan casestudy report
-               experiments)
+# torchplugin is the LibTorch plugin: it depends on learned and genplan, and
+# nothing links it (they load it with dlopen).
+set(modules core geometry map dynamics log reward metrics io scoring traffic prediction
+            planning scenarios sim learned generative tracks socialnav navstudy genplan torchplugin
+            casestudy report experiments)
+if(NOT HINDSIGHT_WITH_TORCH)
+  list(REMOVE_ITEM modules torchplugin)
+endif()
+foreach(module ${modules})
   add_subdirectory(src/${module})
 endforeach()
 if(HINDSIGHT_BUILD_CLI)

@@ -18,10 +18,10 @@
 #include <filesystem>
 #include <string>
 
-#include "genplan/cvae.h"
-#include "genplan/vqvae.h"
 #include "socialnav/perception.h"
 #include "socialnav/rule_based.h"
+#include "torchplugin/cvae_sampler.h"
+#include "torchplugin/vqvae_sampler.h"
 
 namespace hindsight::genplan {
 namespace {

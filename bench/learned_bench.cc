@@ -17,11 +17,11 @@
 #include "bench/closed_loop_bench.h"
 #include "learned/dataset.h"
 #include "learned/learned_predictor.h"
-#include "learned/net.h"
 #include "learned/training.h"
 #include "prediction/constant_velocity.h"
 #include "scenarios/scenarios.h"
 #include "sim/closed_loop.h"
+#include "torchplugin/net.h"
 
 namespace hindsight::learned {
 namespace {

@@ -1,16 +1,24 @@
-# hindsight_module(NAME <name> SOURCES ... DEPS ... [TESTS ...] [TEST_DEPS ...])
+# hindsight_module(NAME <name> SOURCES ... DEPS ... [TESTS ...] [TORCH_TESTS ...] [TEST_DEPS ...])
 # Defines the library target hindsight_<name> (alias hindsight::<name>) from
 # src/<name>/, and, when TESTS are given, the test program hindsight_<name>_test
-# registered with CTest test by test.
+# registered with CTest test by test. TORCH_TESTS are tests that need the
+# LibTorch plugin at run time (src/torchplugin/): they join the program, which
+# then depends on the plugin, only when HINDSIGHT_WITH_TORCH is on.
 function(hindsight_module)
-  cmake_parse_arguments(M "" "NAME" "SOURCES;DEPS;TESTS;TEST_DEPS" ${ARGN})
+  cmake_parse_arguments(M "" "NAME" "SOURCES;DEPS;TESTS;TORCH_TESTS;TEST_DEPS" ${ARGN})
   set(target hindsight_${M_NAME})
   add_library(${target} STATIC ${M_SOURCES})
   add_library(hindsight::${M_NAME} ALIAS ${target})
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(${target} PUBLIC ${M_DEPS})
+  if(HINDSIGHT_WITH_TORCH)
+    list(APPEND M_TESTS ${M_TORCH_TESTS})
+  endif()
   if(HINDSIGHT_BUILD_TESTS AND M_TESTS)
     add_executable(${target}_test ${M_TESTS})
+    if(HINDSIGHT_WITH_TORCH AND M_TORCH_TESTS)
+      add_dependencies(${target}_test hindsight_torch)
+    endif()
     target_link_libraries(${target}_test PRIVATE ${target} ${M_TEST_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
     target_compile_definitions(${target}_test PRIVATE HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     # Tests are listed when CTest runs (PRE_TEST). A torch-linked program under

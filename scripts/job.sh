@@ -5,7 +5,7 @@
 job_start() {
   local repo
   repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-  "$repo/scripts/setup.sh" default
+  "$repo/scripts/setup.sh" default --target hindsight  # the CLI and its plugin, no tests
   hs="$repo/build/default/bin/hindsight"
   out="${OUT:-$repo/$1}"
   mkdir -p "$out"

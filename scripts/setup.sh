@@ -1,19 +1,33 @@
 #!/usr/bin/env bash
 # Installs the Debian packages hindsight needs (only those missing) and
 # configures + builds one CMake preset. Usage:
-#   scripts/setup.sh [preset [extra-package ...]]
-# (preset "default", or "asan" for the sanitizer build; extra packages are
-# installed too when missing, e.g. chromium for the browser test). Runs as
-# root on a fresh Debian 12 machine; needs no other set-up.
+#   scripts/setup.sh [preset [--target T ...] [extra-package ...]]
+# (preset "default", or "asan" for the sanitizer build; --target builds only
+# those targets, e.g. hindsight for a job that runs the CLI alone, instead of
+# everything; extra packages are installed too when missing, e.g. chromium
+# for the browser test). Runs as root on a fresh Debian 12 machine; needs no
+# other set-up.
 set -euo pipefail
 preset="${1:-default}"
 shift || true
+targets=()
+extra=()
+while (($#)); do
+  if [[ "$1" == --target ]]; then
+    (($# >= 2)) || { echo "setup: --target needs a target name" >&2; exit 2; }
+    targets+=(--target "$2")
+    shift 2
+  else
+    extra+=("$1")
+    shift
+  fi
+done
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 packages=(g++ make cmake ninja-build ccache pkg-config
           libfmt-dev nlohmann-json3-dev libcli11-dev libsqlite3-dev
           libgtest-dev libgmock-dev libbenchmark-dev
-          libtorch-dev libopenblas0-pthread "$@")
+          libtorch-dev libopenblas0-pthread ${extra[@]+"${extra[@]}"})
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -37,4 +51,4 @@ if [[ -z "${HOME:-}" && -z "${CCACHE_DIR:-}" ]]; then export CCACHE_DIR="$repo/b
 # the repository (CI's fresh clone) reuses what this one compiled.
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$repo}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-true}"
 cmake --preset "$preset" >/dev/null
-cmake --build --preset "$preset" -j "$(nproc)"
+cmake --build --preset "$preset" -j "$(nproc)" ${targets[@]+"${targets[@]}"}

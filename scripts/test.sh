@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
 # The whole test suite: builds hindsight and runs every test with CTest.
 #   scripts/test.sh             optimised build, every test (unit + CLI)
-#   scripts/test.sh --sanitize  AddressSanitizer + UBSan build, every unit test again
-#                               (not the CLI end-to-end tests: the CLI binary links
-#                               LibTorch, whose start-up under ASan costs ~2 s per
-#                               run, ~150 runs; they run in the optimised pass, and
-#                               the asan preset does not build the CLI at all)
+#   scripts/test.sh --sanitize  AddressSanitizer + UBSan build, every unit test again,
+#                               the LibTorch plugin's included (not the CLI end-to-end
+#                               tests: they run in the optimised pass, and the asan
+#                               preset does not build the CLI)
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # The real pedestrian recordings are not in the repository: the tests that

@@ -8,6 +8,11 @@ target_link_libraries(hindsight PRIVATE hindsight::io hindsight::scoring hindsig
                                         hindsight::navstudy hindsight::genplan hindsight::casestudy
                                         CLI11::CLI11)
 set_target_properties(hindsight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# The LibTorch commands load libhindsight_torch.so from beside the binary
+# (core/plugin.h); building hindsight builds it.
+if(HINDSIGHT_WITH_TORCH)
+  add_dependencies(hindsight hindsight_torch)
+endif()
 
 if(HINDSIGHT_BUILD_TESTS)
   # End-to-end tests: run the real binary on files in a temporary directory
@@ -24,9 +29,21 @@ if(HINDSIGHT_BUILD_TESTS)
   endfunction()
   hindsight_cli_test(hindsight_cli_test test/cli_test.cc)                # every command
   hindsight_cli_test(hindsight_render_cli_test test/render_cli_test.cc)  # render
-  hindsight_cli_test(hindsight_learn_cli_test test/learn_cli_test.cc)    # train / eval / finetune
+  # The LibTorch plugin seen from outside: who loads it, and what a missing or
+  # foreign one does (two stand-in shared libraries).
+  hindsight_cli_test(hindsight_plugin_cli_test test/plugin_cli_test.cc)
+  add_library(hindsight_fake_plugin MODULE test/plugins/fake_plugin.cc)
+  add_library(hindsight_not_a_plugin MODULE test/plugins/not_a_plugin.cc)
+  add_dependencies(hindsight_plugin_cli_test hindsight_fake_plugin hindsight_not_a_plugin)
+  target_compile_definitions(hindsight_plugin_cli_test PRIVATE
+    HINDSIGHT_FAKE_PLUGIN="$<TARGET_FILE:hindsight_fake_plugin>"
+    HINDSIGHT_NOT_A_PLUGIN="$<TARGET_FILE:hindsight_not_a_plugin>"
+    $<$<BOOL:${HINDSIGHT_WITH_TORCH}>:HINDSIGHT_WITH_TORCH>)
+  if(HINDSIGHT_WITH_TORCH)  # the LibTorch commands
+    hindsight_cli_test(hindsight_learn_cli_test test/learn_cli_test.cc)    # train / eval / finetune
+    hindsight_cli_test(hindsight_genplan_cli_test test/genplan_cli_test.cc)  # train-vqvae / train-cvae
+    hindsight_cli_test(hindsight_casestudy_cli_test test/casestudy_cli_test.cc)  # casestudy
+  endif()
   hindsight_cli_test(hindsight_socialnav_cli_test test/socialnav_cli_test.cc)  # socialnav
   hindsight_cli_test(hindsight_perception_cli_test test/perception_cli_test.cc)  # perception
-  hindsight_cli_test(hindsight_genplan_cli_test test/genplan_cli_test.cc)  # train-vqvae / train-cvae
-  hindsight_cli_test(hindsight_casestudy_cli_test test/casestudy_cli_test.cc)  # casestudy
 endif()

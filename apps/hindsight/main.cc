@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
   } catch (const cli::UsageError& e) {
     std::fprintf(stderr, "hindsight: error: %s\n", e.what());
     return cli::kUsageError;
+  } catch (const Unavailable& e) {  // e.g. a LibTorch command without the plugin
+    std::fprintf(stderr, "hindsight: error: %s\n", e.what());
+    return cli::kUsageError;
   } catch (const InvalidInput& e) {
     std::fprintf(stderr, "hindsight: error: %s\n", e.what());
     return cli::kInvalidInput;

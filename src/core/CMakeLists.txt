@@ -1,4 +1,16 @@
 hindsight_module(NAME core
-  SOURCES atomic_file.cc parallel.cc progress.cc
-  DEPS fmt::fmt Threads::Threads
+  SOURCES atomic_file.cc parallel.cc progress.cc plugin.cc
+  DEPS fmt::fmt Threads::Threads ${CMAKE_DL_LIBS}
   TESTS test/atomic_file_test.cc test/parallel_test.cc test/progress_test.cc test/types_test.cc test/random_test.cc)
+# The LibTorch plugin's loader (plugin.h): the ABI string both sides compare,
+# and where this build puts the plugin (src/torchplugin/), so that programs
+# anywhere in the build tree find it.
+set_property(SOURCE plugin.cc APPEND PROPERTY COMPILE_DEFINITIONS
+             HINDSIGHT_VERSION="${PROJECT_VERSION}")
+if(HINDSIGHT_SANITIZE)
+  set_property(SOURCE plugin.cc APPEND PROPERTY COMPILE_DEFINITIONS HINDSIGHT_SANITIZE_BUILD)
+endif()
+if(HINDSIGHT_WITH_TORCH)
+  set_property(SOURCE plugin.cc APPEND PROPERTY COMPILE_DEFINITIONS HINDSIGHT_WITH_TORCH
+               HINDSIGHT_TORCH_PLUGIN_BUILD_PATH="${PROJECT_BINARY_DIR}/bin/libhindsight_torch.so")
+endif()

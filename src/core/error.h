@@ -33,6 +33,14 @@ class IoError : public Error {
   using Error::Error;
 };
 
+/// A feature this build or installation cannot provide, e.g. a command that
+/// needs the LibTorch plugin where it is not built or not found (the CLI
+/// exits 2, like a usage error: no input is wrong, the request is).
+class Unavailable : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Throws InvalidInput with a fmt-formatted message.
 template <typename... Args>
 [[noreturn]] void ThrowInvalid(fmt::format_string<Args...> f, Args&&... args) {

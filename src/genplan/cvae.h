@@ -1,7 +1,8 @@
 // The CVAE perception planner of docs/method.md §3 (second case): a conditional VAE
 // over the robot's T = 8 heading actions given the sensor bit, trained on
 // socialnav::PerceptionWorld's demonstrations and served as a JointSampler
-// (torch-free header; the LibTorch code is in cvae.cc; docs/genplan.md).
+// (torch-free header; the LibTorch code is in the plugin,
+// src/torchplugin/cvae.cc; docs/genplan.md).
 //
 // Actions: x ∈ R^T, the heading offsets wrap(θ_t − θ_start) from the start
 // heading; samples map back with θ = wrap(offset + θ_start). Condition c =
@@ -98,40 +99,16 @@ CvaeTrainReport TrainCvae(std::span<const socialnav::PerceptionDemo> demos,
                           const socialnav::PerceptionWorld& world, const CvaeTrainOptions& options,
                           const std::string& out_path, const EpochCallback& on_epoch = {});
 
-/// The trained CVAE as a generative planner (generative/sampler.h).
+/// The trained CVAE at `checkpoint_path` as a generative planner
+/// (generative/sampler.h; the "cvae:<checkpoint>" spec of genplan/register.h).
 ///
 /// Context: "sensor_bit" (exactly 0 or 1, read by
-/// socialnav::PerceptionRuleSampler::SensorBitFrom). Samples: T =
-/// config().horizon, robot dim "robot_heading_rad" (an angle, rad), no human
-/// dims: PerceptionRuleSampler's dims. Draw order: the file comment.
-/// Immutable and thread-safe.
-class CvaeSampler final : public JointSampler {
- public:
-  /// Loads the checkpoint at `checkpoint_path`. Throws IoError when the file
-  /// is missing, InvalidInput naming the path when it is not a
-  /// hindsight.cvae/1 checkpoint.
-  explicit CvaeSampler(const std::string& checkpoint_path);
-
-  std::string name() const override { return "cvae"; }
-  int horizon() const override;
-  std::vector<ActionDim> robot_dims() const override;
-  std::vector<ActionDim> human_dims() const override { return {}; }
-
-  const CvaeConfig& config() const;
-  /// The file it was loaded from: path, meta JSON, epochs trained.
-  const CheckpointInfo& checkpoint() const;
-
-  /// The decoder's mean headings at z = 0 (the prior's mode) under
-  /// `sensor_bit`, [T, 1], rad.
-  ActionTrajectory MeanPath(bool sensor_bit) const;
-
- protected:
-  JointActionSamples DoSample(const SamplerContext& context, int num_samples,
-                              Rng& rng) const override;
-
- private:
-  struct Impl;
-  std::shared_ptr<Impl> impl_;
-};
+/// socialnav::PerceptionRuleSampler::SensorBitFrom). Samples: T = horizon(),
+/// robot dim "robot_heading_rad" (an angle, rad), no human dims:
+/// PerceptionRuleSampler's dims. Draw order: the file comment. Immutable and
+/// thread-safe. Throws IoError when the file is missing, InvalidInput naming
+/// the path when it is not a hindsight.cvae/1 checkpoint, Unavailable
+/// without the LibTorch plugin (core/plugin.h).
+std::shared_ptr<const JointSampler> OpenCvaeSampler(const std::string& checkpoint_path);
 
 }  // namespace hindsight::genplan

@@ -12,20 +12,21 @@ namespace hindsight::genplan {
 namespace {
 
 // "<prefix>:<checkpoint>" -> one Sampler loaded from the checkpoint.
-template <typename Sampler>
-void RegisterCheckpointSampler(const std::string& prefix) {
-  RegisterSampler(prefix, [prefix](const std::string& path) -> std::shared_ptr<const JointSampler> {
-    if (path.empty())
-      ThrowInvalid("{}: needs a checkpoint path, e.g. {}:{}.pt", prefix, prefix, prefix);
-    return std::make_shared<const Sampler>(path);
-  });
+void RegisterCheckpointSampler(const std::string& prefix,
+                               std::shared_ptr<const JointSampler> (*open)(const std::string&)) {
+  RegisterSampler(
+      prefix, [prefix, open](const std::string& path) -> std::shared_ptr<const JointSampler> {
+        if (path.empty())
+          ThrowInvalid("{}: needs a checkpoint path, e.g. {}:{}.pt", prefix, prefix, prefix);
+        return open(path);
+      });
 }
 
 }  // namespace
 
 void RegisterLearnedSamplers() {
-  RegisterCheckpointSampler<VqVaeSampler>("vqvae");
-  RegisterCheckpointSampler<CvaeSampler>("cvae");
+  RegisterCheckpointSampler("vqvae", OpenVqVaeSampler);
+  RegisterCheckpointSampler("cvae", OpenCvaeSampler);
 }
 
 }  // namespace hindsight::genplan

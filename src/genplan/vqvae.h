@@ -1,7 +1,7 @@
 // The VQ-VAE social-navigation planner of docs/method.md §3 (the paper's generative
 // planner), trained on the rule-based generator's joint trajectories
 // (socialnav/rule_based.h) and served as a JointSampler (torch-free header;
-// the LibTorch code is in vqvae.cc). docs/genplan.md has the figures.
+// the LibTorch code is in the plugin, src/torchplugin/vqvae.cc). docs/genplan.md has the figures.
 //
 // Actions. A demo is T = 6 robot and T pedestrian heading actions (rad). The
 // model sees x ∈ R^{2T}: the heading offsets wrap(θ_t − θ_start) of both
@@ -168,54 +168,18 @@ VqVaeTrainReport TrainVqVae(std::span<const socialnav::SocialNavDemo> demos,
                             const VqVaeTrainOptions& options, const std::string& out_path,
                             const EpochCallback& on_epoch = {});
 
-/// One code of the VQ-VAE for a context: the mode table of the planner.
-struct VqVaeMode {
-  int code = 0;
-  double probability = 0.0;  ///< P_α(code | δ, g^R)
-  /// The decoder's mean at the noise-free code, as headings [T, 2] (robot,
-  /// human), rad.
-  ActionTrajectory mean;
-  /// The decoder's standard deviation of each offset there, [T, 2], rad.
-  ActionTrajectory stddev;
-};
-
-/// The trained VQ-VAE as a generative planner (generative/sampler.h).
+/// The trained VQ-VAE at `checkpoint_path` as a generative planner
+/// (generative/sampler.h; the "vqvae:<checkpoint>" spec of genplan/register.h).
 ///
 /// Context: "behaviour_cue" (δ ∈ [0, 1]) and "robot_goal" (g^R, exactly 0 or
 /// 1), read by socialnav::SocialNavRuleSampler::ContextFrom. Samples: T =
-/// config().horizon, robot dim "robot_heading_rad" and human dim
+/// horizon(), robot dim "robot_heading_rad" and human dim
 /// "human_heading_rad", both angles (rad): the dims of SocialNavRuleSampler.
-/// Draw order: the file comment. Immutable and thread-safe.
-class VqVaeSampler final : public JointSampler {
- public:
-  /// Loads the checkpoint at `checkpoint_path`. Throws IoError when the file
-  /// is missing, InvalidInput naming the path when it is not a
-  /// hindsight.vqvae/1 checkpoint (garbage, truncated, another format, a bad
-  /// config, weights of the wrong shape).
-  explicit VqVaeSampler(const std::string& checkpoint_path);
-
-  std::string name() const override { return "vqvae"; }
-  int horizon() const override;
-  std::vector<ActionDim> robot_dims() const override;
-  std::vector<ActionDim> human_dims() const override;
-
-  const VqVaeConfig& config() const;
-  /// The file it was loaded from: path, meta JSON, epochs trained.
-  const CheckpointInfo& checkpoint() const;
-
-  /// P_α(k | δ, g^R), [K]. Throws InvalidInput for a bad context.
-  std::vector<double> CodeProbabilities(const SamplerContext& context) const;
-  /// The K modes for `context`, in code order (figures, debugging). Throws
-  /// InvalidInput for a bad context.
-  std::vector<VqVaeMode> Modes(const SamplerContext& context) const;
-
- protected:
-  JointActionSamples DoSample(const SamplerContext& context, int num_samples,
-                              Rng& rng) const override;
-
- private:
-  struct Impl;
-  std::shared_ptr<Impl> impl_;
-};
+/// Draw order: the file comment. Immutable and thread-safe. Throws IoError
+/// when the file is missing, InvalidInput naming the path when it is not a
+/// hindsight.vqvae/1 checkpoint (garbage, truncated, another format, a bad
+/// config, weights of the wrong shape), Unavailable without the LibTorch
+/// plugin (core/plugin.h).
+std::shared_ptr<const JointSampler> OpenVqVaeSampler(const std::string& checkpoint_path);
 
 }  // namespace hindsight::genplan

@@ -1,4 +1,4 @@
-#include "genplan/nets.h"
+#include "torchplugin/genplan_nets.h"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <numbers>
 #include <numeric>
 
-#include "learned/net.h"
+#include "torchplugin/net.h"
 
 namespace hindsight::genplan::internal {
 

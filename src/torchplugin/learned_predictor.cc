@@ -1,5 +1,5 @@
-#include "learned/learned_predictor.h"
-
+// The LibTorch side of learned/learned_predictor.h: the learned and
+// TorchScript predictors.
 #include <fmt/format.h>
 #include <torch/script.h>
 
@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "learned/net.h"
-#include "prediction/registry.h"
+#include "torchplugin/learned.h"
+#include "torchplugin/net.h"
 
 namespace hindsight::learned {
 namespace {
@@ -100,6 +100,8 @@ std::string ReadFile(const std::string& path) {
 
 }  // namespace
 
+namespace torch_impl {
+
 PredictorFactory MakeLearnedPredictorFactory(const std::string& path) {
   {
     std::error_code ec;
@@ -174,11 +176,5 @@ PredictorFactory MakeTorchScriptPredictorFactory(const std::string& path) {
   };
 }
 
-void RegisterLearnedPredictors() {
-  RegisterPredictor("learned",
-                    [](const std::string& arg) { return MakeLearnedPredictorFactory(arg); });
-  RegisterPredictor("torchscript",
-                    [](const std::string& arg) { return MakeTorchScriptPredictorFactory(arg); });
-}
-
+}  // namespace torch_impl
 }  // namespace hindsight::learned

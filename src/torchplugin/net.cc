@@ -1,4 +1,4 @@
-#include "learned/net.h"
+#include "torchplugin/net.h"
 
 #include <fmt/format.h>
 #include <unistd.h>

@@ -95,10 +95,15 @@ inline std::string SourcePath(const std::string& relative) {
 }
 
 /// Runs `hindsight args...` in `dir` with stdin from /dev/null and stdout /
-/// stderr redirected to files there (so stderr is never a terminal).
-inline RunResult RunIn(const fs::path& dir, const std::vector<std::string>& args) {
+/// stderr redirected to files there (so stderr is never a terminal), with
+/// the environment variables `env` ("NAME=value") added.
+inline RunResult RunIn(const fs::path& dir, const std::vector<std::string>& args,
+                       const std::vector<std::string>& env = {}) {
   const fs::path out = dir / ".stdout", err = dir / ".stderr";
-  std::string command = "cd " + ShellQuote(dir.string()) + " && " + ShellQuote(HINDSIGHT_CLI);
+  std::string command = "cd " + ShellQuote(dir.string()) + " && ";
+  if (!env.empty()) command += "env";
+  for (const auto& e : env) command += " " + ShellQuote(e);
+  command += " " + ShellQuote(HINDSIGHT_CLI);
   for (const auto& a : args) command += " " + ShellQuote(a);
   command += " </dev/null >" + ShellQuote(out.string()) + " 2>" + ShellQuote(err.string());
   const int status = std::system(command.c_str());
@@ -157,7 +162,10 @@ class CliFixture : public ::testing::Test {
   fs::path Path(const std::string& name) const { return dir_ / name; }
 
   /// Runs `hindsight args...` in the test's directory (see RunIn).
-  RunResult Run(const std::vector<std::string>& args) const { return RunIn(dir_, args); }
+  RunResult Run(const std::vector<std::string>& args,
+                const std::vector<std::string>& env = {}) const {
+    return RunIn(dir_, args, env);
+  }
 
   /// Runs a command that must succeed (a test failure otherwise); returns
   /// its result.

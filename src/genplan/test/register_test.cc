@@ -31,13 +31,13 @@ TEST_F(RegisterTest, BothFamiliesAreRegisteredAndRegisteringAgainIsHarmless) {
   EXPECT_THAT(RegisteredSamplers(), Contains("cvae:"));
 }
 
-TEST_F(RegisterTest, SpecLoadsTheCheckpointAndSamplesLikeTheClass) {
+TEST_F(RegisterTest, SpecLoadsTheCheckpointAndSamplesLikeOpenVqVaeSampler) {
   const auto spec = MakeSampler("vqvae:" + testing::SmallVqVae().path);
   EXPECT_EQ(spec->name(), "vqvae");
-  const VqVaeSampler direct(testing::SmallVqVae().path);
+  const auto direct = OpenVqVaeSampler(testing::SmallVqVae().path);
   const SamplerContext c = socialnav::SocialNavRuleSampler::ToSamplerContext({0.3, 1});
   Rng a(9), b(9);
-  EXPECT_EQ(spec->Sample(c, 20, a).values, direct.Sample(c, 20, b).values);
+  EXPECT_EQ(spec->Sample(c, 20, a).values, direct->Sample(c, 20, b).values);
 
   const auto cvae = MakeSampler("cvae:" + testing::SmallCvae().path);
   EXPECT_EQ(cvae->name(), "cvae");

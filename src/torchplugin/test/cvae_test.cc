@@ -1,8 +1,6 @@
 // The CVAE perception planner: goal reaching per sensor bit (issue 5's
 // acceptance), the data's per-step spread, replay, contexts, options and
 // checkpoint files. One small model is trained once for the whole binary.
-#include "genplan/cvae.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -14,6 +12,7 @@
 #include "core/test/error_of.h"
 #include "genplan/evaluation.h"
 #include "genplan/test/trained_models.h"
+#include "torchplugin/cvae_sampler.h"
 
 namespace hindsight::genplan {
 namespace {

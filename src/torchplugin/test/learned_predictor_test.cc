@@ -8,10 +8,10 @@
 #include <fstream>
 
 #include "core/error.h"
-#include "learned/net.h"
 #include "learned/test/test_data.h"
 #include "prediction/constant_velocity.h"
 #include "prediction/registry.h"
+#include "torchplugin/net.h"
 
 namespace hindsight::learned {
 namespace {

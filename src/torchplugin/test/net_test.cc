@@ -1,4 +1,4 @@
-#include "learned/net.h"
+#include "torchplugin/net.h"
 
 #include <gtest/gtest.h>
 

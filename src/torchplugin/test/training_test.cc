@@ -6,8 +6,8 @@
 #include <filesystem>
 
 #include "core/error.h"
-#include "learned/net.h"
 #include "learned/test/test_data.h"
+#include "torchplugin/net.h"
 
 namespace hindsight::learned {
 namespace {

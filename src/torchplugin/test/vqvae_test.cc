@@ -3,8 +3,6 @@
 // conditionals at fixed contexts, the data's spread), sampling (replay,
 // shape, contexts) and checkpoint files. One small model is trained once for
 // the whole binary (trained_models.h).
-#include "genplan/vqvae.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -19,6 +17,7 @@
 #include "core/test/error_of.h"
 #include "genplan/evaluation.h"
 #include "genplan/test/trained_models.h"
+#include "torchplugin/vqvae_sampler.h"
 
 namespace hindsight::genplan {
 namespace {
