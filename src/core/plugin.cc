@@ -128,8 +128,4 @@ void* TorchPluginEntry(const char* symbol, const std::string& feature) {
   return entry;
 }
 
-bool TorchPluginAvailable() { return Plugin().handle != nullptr; }
-
-std::string TorchPluginPath() { return Plugin().handle != nullptr ? Plugin().path : ""; }
-
 }  // namespace hindsight

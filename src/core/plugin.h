@@ -51,11 +51,4 @@ const Table& TorchPluginTable(const char* entry, const std::string& feature) {
   return *table;
 }
 
-/// Whether the plugin can be loaded (tries once; never throws).
-bool TorchPluginAvailable();
-
-/// The path of the loaded plugin ("" before it is loaded or where it could
-/// not be).
-std::string TorchPluginPath();
-
 }  // namespace hindsight
