@@ -38,6 +38,17 @@ void CheckOutputExtension(const std::string& option, const std::string& path,
       fmt::format("{} {}: must end in {}", option, path, fmt::join(extensions, " or ")));
 }
 
+void AddPrecisionFlags(CLI::App* cmd, RewardPrecision* precision) {
+  auto* exact = cmd->add_flag_callback(
+      "--exact", [precision] { *precision = RewardPrecision::kFloat64; },
+      "Rewards in float64 (the far-agent skip moves none by more than 1e-18) instead of the\n"
+      "default float32 SIMD kernel (within 1e-5 of the reference; same bits on every CPU)");
+  auto* reference = cmd->add_flag_callback(
+      "--reference", [precision] { *precision = RewardPrecision::kReference; },
+      "Rewards by the slow float64 reference evaluation (no skipping; the oracle)");
+  exact->excludes(reference);
+}
+
 std::string Cell(double value, int digits) {
   if (std::isnan(value)) return "-";
   return fmt::format("{:.{}f}", value, digits);

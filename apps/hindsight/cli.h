@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "reward/reward.h"
 
 namespace hindsight::cli {
 
@@ -41,6 +42,11 @@ auto ParseOption(F&& parse) -> decltype(parse()) {
 /// Throws UsageError unless `path` is empty or ends in one of `extensions`.
 void CheckOutputExtension(const std::string& option, const std::string& path,
                           const std::vector<std::string>& extensions);
+
+/// Adds --exact (float64 rewards) and --reference (the slow float64
+/// reference) to `cmd`, each setting `*precision`; without either the
+/// rewards come from the float32 kernel.
+void AddPrecisionFlags(CLI::App* cmd, RewardPrecision* precision);
 
 /// Prints a table with a header row and right-aligned columns to stdout.
 void PrintTable(const std::vector<std::string>& header,

@@ -109,7 +109,7 @@ void AddRenderCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-horizon-boxes", args->no_horizon_boxes,
                 "Do not draw the humans' boxes at the end of the horizon");
-  cmd->add_flag("--exact", o.exact_reward, "Use the slow float64 reference reward");
+  AddPrecisionFlags(cmd, &o.precision);
   cmd->callback([args] {
     RenderOptions opt = args->options;
     opt.horizon_boxes = !args->no_horizon_boxes;

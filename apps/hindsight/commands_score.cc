@@ -14,6 +14,7 @@
 #include "io/score_files.h"
 #include "metrics/failure_sets.h"
 #include "metrics/score_table.h"
+#include "reward/simd.h"
 #include "scoring/scorer.h"
 
 namespace hindsight::cli {
@@ -82,8 +83,7 @@ void AddScoreCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
-  cmd->add_flag("--exact", args->options.exact_reward,
-                "Use the slow float64 reference reward (no far-agent skipping)");
+  AddPrecisionFlags(cmd, &args->options.precision);
   cmd->add_flag("--closed-loop", args->options.closed_loop,
                 "Also the scene's closed-loop measures as columns: collision_cost,\n"
                 "frames_in_collision, collision_severity, off_road_frames, progress_m,\n"
@@ -96,6 +96,9 @@ void AddScoreCommand(CLI::App& app) {
     opt.metrics = ParseOption([&] { return MetricSet::Parse(args->metrics); });
     opt.keep_steps = !args->steps.empty();
     if (const auto why = opt.Validate(); !why.empty()) throw UsageError("score: " + why);
+    std::string rewards = RewardPrecisionName(opt.precision);
+    if (opt.precision == RewardPrecision::kFloat32)  // HINDSIGHT_SIMD checked before any work
+      rewards += fmt::format(" {}", SimdIsaName(ParseOption([] { return ActiveSimdIsa(); })));
     CheckOutputExtension("--out", args->out, {".csv", ".json"});
     CheckOutputExtension("--steps", args->steps, {".csv", ".json"});
     auto source = OpenSceneSource(args->inputs);
@@ -127,8 +130,9 @@ void AddScoreCommand(CLI::App& app) {
     getrusage(RUSAGE_SELF, &usage);
     std::fprintf(stderr,
                  "score: %zu scenes, %.3g evaluations (candidate x human x step) in %.2f s on %d "
-                 "threads: %.3g evaluations/s; peak memory %.1f MiB%s%s\n",
-                 s.scenes, static_cast<double>(s.evaluations), s.seconds, s.threads, rate,
+                 "threads (rewards %s): %.3g evaluations/s; peak memory %.1f MiB%s%s\n",
+                 s.scenes, static_cast<double>(s.evaluations), s.seconds, s.threads,
+                 rewards.c_str(), rate,
                  usage.ru_maxrss / 1024.0, args->out.empty() ? "" : "; table in ",
                  args->out.c_str());
   });

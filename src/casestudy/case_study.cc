@@ -36,6 +36,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
+
+// The study scores its deployments with float64 rewards: its published
+// tables (docs/casestudy.md) were measured so, and a re-run reproduces them
+// bit for bit.
+constexpr RewardPrecision kStudyPrecision = RewardPrecision::kFloat64;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPaperTrainableShare = 1.5 / 17.7;  // the paper unfroze 1.5 M of 17.7 M
 
@@ -422,6 +427,7 @@ CaseStudyResult RunCaseStudy(const std::string& base_model, const std::string& d
     Stage stage("score the deployment", &result, log);
     auto source = OpenSceneSource({path("deploy.db")});
     ScoreOptions so;
+    so.precision = kStudyPrecision;
     so.threads = threads;
     so.closed_loop = true;  // the report's failure table shows them
     ScoreScenes(*source, so, &scores, nullptr, nullptr);
@@ -565,6 +571,7 @@ CaseStudyResult RunCaseStudy(const std::string& base_model, const std::string& d
       for (int r = 0; r < options.replicates; ++r) cells.push_back({m, r});
     std::vector<std::vector<SceneRow>> per_cell(cells.size());
     ScoreOptions so;
+    so.precision = kStudyPrecision;
     so.metrics = MetricSet::Parse("grm,ade,fde");
     so.threads = 1;
     const std::vector<std::string> cols = SceneColumns(so.metrics);

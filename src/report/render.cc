@@ -74,7 +74,7 @@ std::string Where(const Deployment& d, const std::string& origin) {
                         : fmt::format("{}: scene \"{}\"", origin, d.scene);
 }
 
-ReplayOptions ToReplayOptions(const RenderOptions& o) { return {o.beta, o.exact_reward}; }
+ReplayOptions ToReplayOptions(const RenderOptions& o) { return {o.beta, o.precision}; }
 
 // Number formats of the text panel.
 std::string Sig(double v, int digits) {

@@ -27,7 +27,8 @@ namespace hindsight {
 /// How scenes are drawn.
 struct RenderOptions {
   double beta = 1.0;          ///< Luce-Shepard rationality of P(a_k) and GRM (finite, >= 0)
-  bool exact_reward = false;  ///< replay with the float64 reference reward
+  /// Replay rewards by the float32 kernel (default), float64 or the reference.
+  RewardPrecision precision = RewardPrecision::kFloat32;
   /// The view keeps to ego ± view_radius_m (m, > 0): agents farther than this
   /// from the ego do not enlarge the view, and the view is clipped to it
   /// (it may still be wider when the frame's minimum size asks for it).

@@ -28,6 +28,30 @@ Registry& GetRegistry() {
 
 }  // namespace
 
+const char* RewardPrecisionName(RewardPrecision p) {
+  switch (p) {
+    case RewardPrecision::kFloat32:
+      return "float32";
+    case RewardPrecision::kFloat64:
+      return "float64";
+    case RewardPrecision::kReference:
+      return "reference";
+  }
+  return "?";
+}
+
+void Reward::EvaluateAt(RewardPrecision precision, const RewardContext& ctx,
+                        std::span<const State> candidates, std::span<double> rewards) const {
+  switch (precision) {
+    case RewardPrecision::kFloat32:
+      return EvaluateFloat32(ctx, candidates, rewards);
+    case RewardPrecision::kFloat64:
+      return Evaluate(ctx, candidates, rewards);
+    case RewardPrecision::kReference:
+      return EvaluateExact(ctx, candidates, rewards);
+  }
+}
+
 void RegisterReward(const std::string& name, RewardFactory factory) {
   auto& r = GetRegistry();
   std::lock_guard<std::mutex> lock(r.mutex);

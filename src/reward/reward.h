@@ -34,6 +34,17 @@ struct RewardContext {
   const LaneLocator* lanes = nullptr;   ///< null or empty: no lane term
 };
 
+/// How rewards are computed when a log is scored (docs/method.md §4.2):
+///   kFloat32    the default: a float32 SIMD kernel where the reward has one
+///               (within 1e-5 relative to max(1, |r|) of the reference),
+///               the same bits on every CPU
+///   kFloat64    float64 with the proven far-agent skip (within 1e-18)
+///   kReference  the slow float64 reference evaluation (the oracle)
+enum class RewardPrecision { kFloat32, kFloat64, kReference };
+
+/// "float32", "float64", "reference".
+const char* RewardPrecisionName(RewardPrecision p);
+
 /// A reward function over candidate ego trajectories.
 class Reward {
  public:
@@ -49,6 +60,16 @@ class Reward {
   /// shortcuts): the oracle Evaluate is tested against.
   virtual void EvaluateExact(const RewardContext& ctx, std::span<const State> candidates,
                              std::span<double> rewards) const = 0;
+  /// The same rewards by a float32 kernel, within 1e-5 relative to
+  /// max(1, |r|) of EvaluateExact and bit-identical on every CPU; a reward
+  /// without one evaluates in float64 (this default).
+  virtual void EvaluateFloat32(const RewardContext& ctx, std::span<const State> candidates,
+                               std::span<double> rewards) const {
+    Evaluate(ctx, candidates, rewards);
+  }
+  /// Evaluate, EvaluateFloat32 or EvaluateExact as `precision` says.
+  void EvaluateAt(RewardPrecision precision, const RewardContext& ctx,
+                  std::span<const State> candidates, std::span<double> rewards) const;
 };
 
 /// Builds a reward from its parameters (name -> value, file order); throws

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numbers>
 
 #include "core/error.h"
 #include "geometry/box.h"
+#include "reward/simd.h"
 
 namespace hindsight {
 namespace {
@@ -135,77 +138,174 @@ void TppReward::EvaluateExact(const RewardContext& ctx, std::span<const State> c
 
 void TppReward::Evaluate(const RewardContext& ctx, std::span<const State> candidates,
                          std::span<double> rewards) const {
-  CheckShapes(ctx, candidates, rewards);
-  const int H = ctx.horizon;
-  const double kappa = params_.collision_sharpness;
-  const double e_hl = 0.5 * ctx.ego_size.length_m, e_hw = 0.5 * ctx.ego_size.width_m;
-  const double e_radius = std::hypot(e_hl, e_hw);
+  EvaluateFast(ctx, candidates, rewards, /*float32=*/false);
+}
 
-  // Skipping rule. On the other box's own axes v1, v2 the gap is at least
-  //   d >= max(|Δ·v1| - hl_j, |Δ·v2| - hw_j) - R_e
-  // (two of the four separating-axis terms, with the ego's projected
-  // half-extent bounded by its circumradius R_e). Past d_cut the kernel is
-  // below ε = 1e-18 / (w_collision · M), so all skipped pairs together move a
-  // reward by at most 1e-18: below the float64 resolution of any reward of
-  // magnitude >= 1e-2, so in practice the fast and exact rewards are the same
-  // numbers and discontinuous scores (TRFD's strict ">", the argmax) agree
-  // too. The bound needs no trigonometry of the candidate.
-  const std::size_t num_others = ctx.others.size();
-  const bool use_collision = params_.w_collision != 0.0 && num_others > 0;
-  double d_cut = std::numeric_limits<double>::infinity();
-  if (use_collision && kappa > 0) {
-    const double eps = 1e-18 / (std::abs(params_.w_collision) * static_cast<double>(num_others));
-    d_cut = std::log(1.0 / eps) / kappa;
-  }
+void TppReward::EvaluateFloat32(const RewardContext& ctx, std::span<const State> candidates,
+                                std::span<double> rewards) const {
+  EvaluateFast(ctx, candidates, rewards, /*float32=*/true);
+}
+
+namespace {
+
+// Skipping rule. On the other box's own axes v1, v2 the gap is at least
+//   d >= max(|Δ·v1| - hl_j, |Δ·v2| - hw_j) - R_e
+// (two of the four separating-axis terms, with the ego's projected
+// half-extent bounded by its circumradius R_e). Past d_cut the kernel is
+// below ε = mass / (w_collision · M), M the number of other agents, so all
+// skipped pairs of a candidate (at most M per step, and the collision term
+// is a mean over the H steps) move its reward by at most `mass`. The bound
+// needs no trigonometry of the candidate. Returns the threshold on that
+// lower bound plus R_e (infinite when nothing may be skipped).
+double SkipBeyond(const TppParams& p, std::size_t num_others, double ego_radius, double mass) {
+  if (!(p.collision_sharpness > 0)) return std::numeric_limits<double>::infinity();
+  const double eps = mass / (std::abs(p.w_collision) * static_cast<double>(num_others));
+  return std::log(1.0 / eps) / p.collision_sharpness + ego_radius;
+}
+
+// float64: skipped mass 1e-18, below the float64 resolution of any reward of
+// magnitude >= 1e-2, so in practice the fast and exact rewards are the same
+// numbers and discontinuous scores (TRFD's strict ">", the argmax) agree too.
+constexpr double kSkippedMassFloat64 = 1e-18;
+// float32: 1e-10, five orders below the 1e-5 tolerance of docs/method.md §4.2
+// and below the float32 resolution of a reward of magnitude >= 1e-2.
+constexpr double kSkippedMassFloat32 = 1e-10;
+
+// Σ_h Σ_j σ(-κ·d) per candidate, float64, skipping provably negligible pairs.
+void CollisionSums64(const RewardContext& ctx, std::span<const State> candidates, double kappa,
+                     double skip_beyond, std::span<double> sums) {
+  const int H = ctx.horizon;
+  const double e_hl = 0.5 * ctx.ego_size.length_m, e_hw = 0.5 * ctx.ego_size.width_m;
   // Observed other boxes per step, structure of arrays: [h][i].
   struct OtherBox {
     double x, y, c, s, hl, hw;
   };
-  const double skip_beyond = d_cut + e_radius;  // infinite when nothing may be skipped
   std::vector<std::size_t> start(static_cast<std::size_t>(H) + 1, 0);
   std::vector<OtherBox> boxes;
-  if (use_collision) {
-    boxes.reserve(num_others * H);
-    for (int h = 0; h < H; ++h) {
-      for (const auto& o : ctx.others) {
-        if (!o.observed[h]) continue;
-        const State& st = o.states[h];
-        boxes.push_back({st.x_m, st.y_m, std::cos(st.heading_rad), std::sin(st.heading_rad),
-                         0.5 * o.size.length_m, 0.5 * o.size.width_m});
-      }
-      start[h + 1] = boxes.size();
+  boxes.reserve(ctx.others.size() * H);
+  for (int h = 0; h < H; ++h) {
+    for (const auto& o : ctx.others) {
+      if (!o.observed[h]) continue;
+      const State& st = o.states[h];
+      boxes.push_back({st.x_m, st.y_m, std::cos(st.heading_rad), std::sin(st.heading_rad),
+                       0.5 * o.size.length_m, 0.5 * o.size.width_m});
     }
+    start[h + 1] = boxes.size();
   }
-  const bool use_lane = params_.w_lane != 0.0 && ctx.lanes != nullptr && !ctx.lanes->empty();
-
-  for (std::size_t k = 0; k < rewards.size(); ++k) {
+  for (std::size_t k = 0; k < sums.size(); ++k) {
     const std::span<const State> e = candidates.subspan(k * H, H);
     double collision = 0.0;
-    if (use_collision) {
-      for (int h = 0; h < H; ++h) {
-        const State& eh = e[h];
-        bool have_trig = false;
-        double ec = 0.0, es = 0.0;
-        for (std::size_t i = start[h]; i < start[h + 1]; ++i) {
-          const OtherBox& b = boxes[i];
-          const double dx = b.x - eh.x_m, dy = b.y - eh.y_m;
-          const double along = std::abs(dx * b.c + dy * b.s) - b.hl;
-          const double across = std::abs(dy * b.c - dx * b.s) - b.hw;
-          if ((along > across ? along : across) > skip_beyond) continue;
-          if (!have_trig) {
-            ec = std::cos(eh.heading_rad);
-            es = std::sin(eh.heading_rad);
-            have_trig = true;
-          }
-          const double rel_cos = std::abs(b.c * ec + b.s * es);
-          const double rel_sin = std::abs(b.s * ec - b.c * es);
-          const double d = SeparatingAxisGap(eh.x_m, eh.y_m, ec, es, e_hl, e_hw, b.x, b.y, b.c, b.s,
-                                             b.hl, b.hw, rel_cos, rel_sin);
-          collision += CollisionKernel(kappa, d);
+    for (int h = 0; h < H; ++h) {
+      const State& eh = e[h];
+      bool have_trig = false;
+      double ec = 0.0, es = 0.0;
+      for (std::size_t i = start[h]; i < start[h + 1]; ++i) {
+        const OtherBox& b = boxes[i];
+        const double dx = b.x - eh.x_m, dy = b.y - eh.y_m;
+        const double along = std::abs(dx * b.c + dy * b.s) - b.hl;
+        const double across = std::abs(dy * b.c - dx * b.s) - b.hw;
+        if ((along > across ? along : across) > skip_beyond) continue;
+        if (!have_trig) {
+          ec = std::cos(eh.heading_rad);
+          es = std::sin(eh.heading_rad);
+          have_trig = true;
         }
+        const double rel_cos = std::abs(b.c * ec + b.s * es);
+        const double rel_sin = std::abs(b.s * ec - b.c * es);
+        const double d = SeparatingAxisGap(eh.x_m, eh.y_m, ec, es, e_hl, e_hw, b.x, b.y, b.c, b.s,
+                                           b.hl, b.hw, rel_cos, rel_sin);
+        collision += CollisionKernel(kappa, d);
       }
-      collision /= H;
     }
+    sums[k] = collision;
+  }
+}
+
+// The same sums by the float32 kernel (collision_kernel.h): positions
+// relative to the ego's position at the replan (subtracted in float64, so
+// that float32 keeps ~1e-6 m over the few tens of metres that matter),
+// headings wrapped to [-π, π].
+void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates, double kappa,
+                     double skip_beyond, std::span<double> sums) {
+  using collision_kernel::kBlock;
+  const int H = ctx.horizon;
+  const std::size_t K = sums.size();
+  const std::size_t P = (K + kBlock - 1) / kBlock * kBlock;
+  const double ox = ctx.ego_now.x_m, oy = ctx.ego_now.y_m;
+  auto wrap = [](double a) {
+    constexpr double kTwoPi = 2.0 * std::numbers::pi;
+    return static_cast<float>(a - kTwoPi * std::nearbyint(a / kTwoPi));
+  };
+  // One scratch per thread: a replan allocates nothing once it has warmed up.
+  struct Scratch {
+    std::vector<float> ex, ey, eh, bx, by, bc, bs, bhl, bhw;
+    std::vector<std::int32_t> start;
+    std::vector<double> sums;
+  };
+  thread_local Scratch s;
+  s.ex.resize(P * H), s.ey.resize(P * H), s.eh.resize(P * H);
+  for (int h = 0; h < H; ++h) {
+    float* x = s.ex.data() + static_cast<std::size_t>(h) * P;
+    float* y = s.ey.data() + static_cast<std::size_t>(h) * P;
+    float* th = s.eh.data() + static_cast<std::size_t>(h) * P;
+    for (std::size_t k = 0; k < P; ++k) {
+      // Padding lanes repeat the last candidate; their sums are dropped.
+      const State& e = candidates[std::min(k, K - 1) * H + h];
+      x[k] = static_cast<float>(e.x_m - ox);
+      y[k] = static_cast<float>(e.y_m - oy);
+      th[k] = wrap(e.heading_rad);
+    }
+  }
+  s.start.assign(1, 0);
+  for (auto* v : {&s.bx, &s.by, &s.bc, &s.bs, &s.bhl, &s.bhw}) v->clear();
+  for (int h = 0; h < H; ++h) {
+    for (const auto& o : ctx.others) {
+      if (!o.observed[h]) continue;
+      const State& st = o.states[h];
+      s.bx.push_back(static_cast<float>(st.x_m - ox));
+      s.by.push_back(static_cast<float>(st.y_m - oy));
+      s.bc.push_back(static_cast<float>(std::cos(st.heading_rad)));
+      s.bs.push_back(static_cast<float>(std::sin(st.heading_rad)));
+      s.bhl.push_back(static_cast<float>(0.5 * o.size.length_m));
+      s.bhw.push_back(static_cast<float>(0.5 * o.size.width_m));
+    }
+    s.start.push_back(static_cast<std::int32_t>(s.bx.size()));
+  }
+  collision_kernel::Input in;
+  in.padded_candidates = static_cast<int>(P);
+  in.horizon = H;
+  in.ego_x = s.ex.data(), in.ego_y = s.ey.data(), in.ego_heading = s.eh.data();
+  in.box_start = s.start.data();
+  in.box_x = s.bx.data(), in.box_y = s.by.data(), in.box_cos = s.bc.data();
+  in.box_sin = s.bs.data(), in.box_hl = s.bhl.data(), in.box_hw = s.bhw.data();
+  in.kappa = static_cast<float>(kappa);
+  in.ego_hl = static_cast<float>(0.5 * ctx.ego_size.length_m);
+  in.ego_hw = static_cast<float>(0.5 * ctx.ego_size.width_m);
+  in.skip_beyond = static_cast<float>(skip_beyond);
+  s.sums.resize(P);
+  CollisionSums(in, s.sums.data(), ActiveSimdIsa());
+  std::copy_n(s.sums.begin(), K, sums.begin());
+}
+
+}  // namespace
+
+void TppReward::EvaluateFast(const RewardContext& ctx, std::span<const State> candidates,
+                             std::span<double> rewards, bool float32) const {
+  CheckShapes(ctx, candidates, rewards);
+  const int H = ctx.horizon;
+  const std::size_t K = rewards.size();
+  const bool use_collision = params_.w_collision != 0.0 && !ctx.others.empty();
+  std::vector<double> collision(K, 0.0);
+  if (use_collision && K > 0) {
+    const double ego_radius = std::hypot(0.5 * ctx.ego_size.length_m, 0.5 * ctx.ego_size.width_m);
+    const double mass = float32 ? kSkippedMassFloat32 : kSkippedMassFloat64;
+    const double skip_beyond = SkipBeyond(params_, ctx.others.size(), ego_radius, mass);
+    (float32 ? CollisionSums32 : CollisionSums64)(ctx, candidates, params_.collision_sharpness,
+                                                  skip_beyond, collision);
+  }
+  const bool use_lane = params_.w_lane != 0.0 && ctx.lanes != nullptr && !ctx.lanes->empty();
+  for (std::size_t k = 0; k < K; ++k) {
+    const std::span<const State> e = candidates.subspan(k * H, H);
     double lane = 0.0;
     if (use_lane) {
       for (int h = 0; h < H; ++h)
@@ -214,9 +314,9 @@ void TppReward::Evaluate(const RewardContext& ctx, std::span<const State> candid
     }
     double progress = 0.0, control = 0.0;
     ProgressAndControl(ctx, e, &progress, &control);
-    rewards[k] =
-        -(params_.w_collision * collision + params_.w_lane * lane + params_.w_control * control) +
-        params_.w_progress * progress;
+    rewards[k] = -(params_.w_collision * (collision[k] / H) + params_.w_lane * lane +
+                   params_.w_control * control) +
+                 params_.w_progress * progress;
   }
 }
 

@@ -50,12 +50,20 @@ class TppReward final : public Reward {
   /// EvaluateExact (docs/method.md §4.2 allows 1e-5 relative).
   void Evaluate(const RewardContext& ctx, std::span<const State> candidates,
                 std::span<double> rewards) const override;
+  /// The collision term by the float32 SIMD kernel (reward/collision_kernel.h,
+  /// the build ActiveSimdIsa() names; skipped mass at most 1e-10), the other
+  /// terms as Evaluate: within 1e-5 relative to max(1, |r|) of EvaluateExact,
+  /// the same bits on every CPU.
+  void EvaluateFloat32(const RewardContext& ctx, std::span<const State> candidates,
+                       std::span<double> rewards) const override;
   void EvaluateExact(const RewardContext& ctx, std::span<const State> candidates,
                      std::span<double> rewards) const override;
   /// Exact terms of one candidate of H rows (for reports and tests).
   TppTerms Terms(const RewardContext& ctx, std::span<const State> candidate) const;
 
  private:
+  void EvaluateFast(const RewardContext& ctx, std::span<const State> candidates,
+                    std::span<double> rewards, bool float32) const;
   TppParams params_;
 };
 

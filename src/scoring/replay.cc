@@ -42,10 +42,17 @@ ReplanReplay ReplayReplan(const Deployment& d, const Replan& r, const Reward& re
       d.agents[ego].rows[r.step], d.agents[ego].size, d.dt_s, r.horizon, futures, &lanes};
   ReplanReplay out;
   out.rewards.assign(r.num_candidates, 0.0);
-  if (options.exact_reward) {
-    reward.EvaluateExact(ctx, r.candidates, out.rewards);
-  } else {
-    reward.Evaluate(ctx, r.candidates, out.rewards);
+  reward.EvaluateAt(options.precision, ctx, r.candidates, out.rewards);
+  if (options.executed_in_float64) {
+    if (options.precision == RewardPrecision::kFloat32) {
+      const std::size_t H = static_cast<std::size_t>(r.horizon);
+      double value = 0.0;
+      reward.Evaluate(ctx, std::span(r.candidates).subspan(r.executed * H, H),
+                      std::span(&value, 1));
+      out.executed_reward_float64 = value;
+    } else {
+      out.executed_reward_float64 = out.rewards[r.executed];
+    }
   }
   out.probabilities.assign(r.num_candidates, 0.0);
   ChoiceProbabilities(out.rewards, options.beta, out.probabilities);

@@ -4,6 +4,7 @@
 // these to scores; the report module draws them. One implementation for both.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,8 +19,16 @@ namespace hindsight {
 
 /// How a replan is replayed.
 struct ReplayOptions {
-  double beta = 1.0;          ///< Luce-Shepard rationality, 1 / reward units (finite, >= 0)
-  bool exact_reward = false;  ///< use the slow float64 reference reward (Reward::EvaluateExact)
+  double beta = 1.0;  ///< Luce-Shepard rationality, 1 / reward units (finite, >= 0)
+  /// How the rewards are computed (Reward::EvaluateAt): float32 kernel by
+  /// default, float64, or the slow float64 reference.
+  RewardPrecision precision = RewardPrecision::kFloat32;
+  /// Also the executed candidate's reward in float64
+  /// (ReplanReplay::executed_reward_float64): what a comparison with rewards
+  /// the planner logged in float64 needs (TRFD's strict ">" against
+  /// Replan::predicted_rewards, where a mode equal to what happened gives an
+  /// equal reward).
+  bool executed_in_float64 = false;
 
   /// Empty when valid, else "beta = -1: must be finite and >= 0".
   std::string Validate() const;
@@ -41,6 +50,10 @@ struct ReplanReplay {
   /// RM, GRM, executed and hindsight-best index (ties to the lowest), r_exec,
   /// r_best, p_exec, p_best, as ComputeRegret gives them.
   RegretResult regret;
+  /// R(a_executed) by Reward::Evaluate (float64; rewards[executed] itself
+  /// when the precision is not float32); NaN unless
+  /// ReplayOptions::executed_in_float64.
+  double executed_reward_float64 = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Creates the reward named in the log (d.reward). Throws InvalidInput

@@ -142,7 +142,7 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
   std::unique_ptr<Reward> reward;
   if (m.NeedsRewards()) reward = CreateSceneReward(d, origin);
   const LaneLocator lanes = m.NeedsRewards() ? LaneLocator(d.map) : LaneLocator();
-  const ReplayOptions replay_options{options.beta, options.exact_reward};
+  ReplayOptions replay_options{options.beta, options.precision};
 
   std::vector<StepValues> steps(d.replans.size());
   std::vector<TrfdResult> trfd_steps;
@@ -152,14 +152,18 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
     out.evaluations +=
         static_cast<std::uint64_t>(r.num_candidates) * r.horizon * (d.agents.size() - 1);
     if (m.NeedsRewards()) {
-      const RegretResult regret = ReplayReplan(d, r, *reward, lanes, replay_options).regret;
+      replay_options.executed_in_float64 = m.trfd && r.predicted_rewards.has_value();
+      const ReplanReplay replay = ReplayReplan(d, r, *reward, lanes, replay_options);
+      const RegretResult& regret = replay.regret;
       v.grm = regret.grm;
       v.rm = regret.rm;
       v.r_exec = regret.r_exec;
       v.r_best = regret.r_best;
       v.best = regret.best;
       if (m.trfd && r.predicted_rewards) {
-        if (const auto q = ComputeTrfd(*r.predicted_rewards, regret.r_exec, options.trfd_p)) {
+        // Against the float64 reward: the logged rewards are float64 (ReplayOptions).
+        if (const auto q = ComputeTrfd(*r.predicted_rewards, replay.executed_reward_float64,
+                                       options.trfd_p)) {
           v.trfd_q = q->q;
           v.trfd_flag = q->flagged ? 1.0 : 0.0;
           trfd_steps.push_back(*q);

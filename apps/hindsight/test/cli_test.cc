@@ -592,6 +592,50 @@ TEST_F(CliTest, ScoresDoNotDependOnTheThreadCount) {
   EXPECT_EQ(steps.rows.size(), 6u * 21u);
 }
 
+// The float32 kernel's builds (scalar, AVX2, AVX-512) give the same bytes:
+// a score table does not depend on the machine it was computed on. Forced
+// with HINDSIGHT_SIMD; an ISA this CPU lacks is refused with one line.
+TEST_F(CliTest, ScoresAreTheSameBytesOnEveryInstructionSet) {
+  RunOk({"example", "--out", "demo.db", "--scenes", "4"});
+  std::vector<std::string> ran;
+  for (const std::string isa : {"scalar", "avx2", "avx512"}) {
+    const RunResult r = Run({"score", "demo.db", "--out", isa + ".csv", "--steps",
+                             isa + "_steps.csv", "--quiet"},
+                            {"HINDSIGHT_SIMD=" + isa});
+    if (r.exit_code == kUsageError) {  // this CPU cannot run it
+      EXPECT_THAT(r.err, HasSubstr("HINDSIGHT_SIMD = \"" + isa + "\": this CPU cannot run it"));
+      EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;
+      continue;
+    }
+    ASSERT_EQ(r.exit_code, kOk) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("(rewards float32 " + isa + ")"));
+    ran.push_back(isa);
+    EXPECT_TRUE(ReadFile(Path(isa + ".csv")) == ReadFile(Path("scalar.csv"))) << isa;
+    EXPECT_TRUE(ReadFile(Path(isa + "_steps.csv")) == ReadFile(Path("scalar_steps.csv"))) << isa;
+  }
+  std::string names;
+  for (const auto& isa : ran) names += " " + isa;
+  std::printf("instruction sets compared:%s\n", names.c_str());
+  const RunResult bad = Run({"score", "demo.db", "--quiet"}, {"HINDSIGHT_SIMD=sse9"});
+  EXPECT_EQ(bad.exit_code, kUsageError);
+  EXPECT_THAT(bad.err, HasSubstr("HINDSIGHT_SIMD = \"sse9\": not an instruction set"));
+  // --exact (float64) and --reference agree with the float32 default to 1e-5.
+  RunOk({"score", "demo.db", "--exact", "--out", "f64.csv", "--quiet"});
+  RunOk({"score", "demo.db", "--reference", "--out", "ref.csv", "--quiet"});
+  const Csv f32 = ParseCsv(ReadFile(Path("scalar.csv")));
+  for (const std::string other : {"f64.csv", "ref.csv"}) {
+    const Csv o = ParseCsv(ReadFile(Path(other)));
+    ASSERT_EQ(o.rows.size(), f32.rows.size());
+    for (std::size_t i = 0; i < o.rows.size(); ++i)
+      for (std::size_t c = 1; c < o.rows[i].size(); ++c) {
+        if (o.rows[i][c].empty()) continue;
+        const double a = std::stod(f32.rows[i][c]), b = std::stod(o.rows[i][c]);
+        EXPECT_LE(std::abs(a - b), 1e-5 * std::max(1.0, std::abs(b))) << other << " " << c;
+      }
+  }
+  EXPECT_EQ(Run({"score", "demo.db", "--exact", "--reference"}).exit_code, kUsageError);
+}
+
 TEST_F(CliTest, SimulateScoreMineOnASmallSuiteAndResume) {
   const std::vector<std::string> sim = {"simulate", "--scenes",    "3",  "--duration",
                                         "2",        "--predictor", "cv", "--out",

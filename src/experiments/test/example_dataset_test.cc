@@ -40,13 +40,15 @@ TEST(ExampleDatasetTest, ScenesAreValidLogs) {
 }
 
 // End to end: the example store scores to a regret distribution that is not
-// degenerate, and the fast reward agrees with the exact oracle (docs/method.md §4.2:
-// 1e-5 relative to max(1, |score|)) on every scene and step score.
+// degenerate, and the default float32 reward agrees with the float64
+// reference (docs/method.md §4.2: 1e-5 relative to max(1, |score|)) on every
+// scene and step score, the argmax of each replan included.
 TEST(ExampleDatasetTest, ScoresNonDegenerateAndFastMatchesExact) {
   const ExampleOptions o;
   ScoreOptions fast, exact;
   fast.keep_steps = exact.keep_steps = true;
-  exact.exact_reward = true;
+  ASSERT_EQ(fast.precision, RewardPrecision::kFloat32);
+  exact.precision = RewardPrecision::kReference;
   double max_grm = 0, min_grm = 1;
   for (int i = 0; i < o.scenes; ++i) {
     const Deployment d = MakeExampleScene(o, i);

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -137,11 +138,16 @@ TEST(ReplayTest, ExactAndFastRewardsAgree) {
   for (int s = 0; s < 20; ++s)
     human.rows.push_back({6.0, 2.5, 0.3, 1}), human.observed.push_back(1);
   d.agents.push_back(human);
-  ReplayOptions exact;
-  exact.exact_reward = true;
-  const ReplanReplay a = ReplayScene(d, ReplayOptions{})[0];
+  ReplayOptions exact, float64;
+  exact.precision = RewardPrecision::kReference;
+  float64.precision = RewardPrecision::kFloat64;
+  const ReplanReplay a = ReplayScene(d, ReplayOptions{})[0];  // float32
   const ReplanReplay b = ReplayScene(d, exact)[0];
-  for (int k = 0; k < 2; ++k) EXPECT_NEAR(a.rewards[k], b.rewards[k], 1e-12);
+  const ReplanReplay c = ReplayScene(d, float64)[0];
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(a.rewards[k], b.rewards[k], 1e-5 * std::max(1.0, std::abs(b.rewards[k])));
+    EXPECT_NEAR(c.rewards[k], b.rewards[k], 1e-12);
+  }
 }
 
 TEST(ReplayTest, SingleCandidateIsCertainAndRegretFree) {

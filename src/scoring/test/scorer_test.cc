@@ -83,10 +83,13 @@ TEST(ScorerTest, ScoresAgainstTheObservedFutureNotThePrediction) {
   tpp.EvaluateExact(ctx, d.replans[0].candidates, r);
   ASSERT_GT(r[1], r[0]);  // braking beats running into the stopped car
   const double rm = std::max({r[0], r[1], r[2]}) - r[0];
-  EXPECT_NEAR(Column(s, opt.metrics, "rm_avg"), rm, 1e-9);
+  // The default float32 rewards: within 1e-5 relative to max(1, |v|) (docs/method.md §4.2).
+  EXPECT_NEAR(Column(s, opt.metrics, "rm_avg"), rm, 1e-5 * std::max(1.0, rm));
   const double z = std::exp(r[0]) + std::exp(r[1]) + std::exp(r[2]);
   EXPECT_NEAR(Column(s, opt.metrics, "grm_avg"),
-              (std::exp(std::max({r[0], r[1], r[2]})) - std::exp(r[0])) / z, 1e-9);
+              (std::exp(std::max({r[0], r[1], r[2]})) - std::exp(r[0])) / z, 1e-5);
+  opt.precision = RewardPrecision::kFloat64;  // float64: the same numbers to rounding
+  EXPECT_NEAR(Column(ScoreDeployment(d, opt), opt.metrics, "rm_avg"), rm, 1e-12);
   EXPECT_EQ(Column(s, opt.metrics, "replans"), 1);
   // Most likely mode moves 0.5 m/step away: ADE = mean of 0.5·h over h=1..10.
   EXPECT_NEAR(Column(s, opt.metrics, "ade_avg"), 2.75, 1e-12);
@@ -134,7 +137,7 @@ TEST(ScorerTest, CandidateRowsMeetTheObservedRowsOfTheSameSteps) {
     const RewardContext ctx{ego.rows[7], {4.0, 2.0}, 0.1, 8, std::span(&f, 1), nullptr};
     return TppReward(TppParams{}).Terms(ctx, r.candidates).reward;
   };
-  EXPECT_NEAR(r_exec, reward_from(8), 1e-12);
+  EXPECT_NEAR(r_exec, reward_from(8), 1e-5 * std::max(1.0, std::abs(reward_from(8))));
   EXPECT_GT(std::abs(reward_from(8) - reward_from(7)), 0.1);
 }
 

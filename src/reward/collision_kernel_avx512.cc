@@ -1,0 +1,4 @@
+// The collision kernel built for avx512 (flags in CMakeLists.txt); see collision_kernel_impl.h.
+#define HS_LANES 16
+#define HS_FUNC SumsAvx512
+#include "reward/collision_kernel_impl.h"

@@ -1,0 +1,119 @@
+#include "reward/simd.h"
+
+#include <atomic>
+#include <cstdlib>
+
+#include "core/error.h"
+
+namespace hindsight {
+namespace {
+
+#if defined(__x86_64__) || defined(__i386__)
+#define HS_X86 1
+#else
+#define HS_X86 0
+#endif
+
+std::string ActiveOrWhy(SimdIsa* isa) {
+  const char* env = std::getenv("HINDSIGHT_SIMD");
+  if (env == nullptr || *env == '\0') {
+    *isa = AvailableSimdIsas().back();
+    return {};
+  }
+  const std::optional<SimdIsa> parsed = ParseSimdIsa(env);
+  if (!parsed) {
+    return fmt::format("HINDSIGHT_SIMD = \"{}\": not an instruction set (known: scalar, avx2, avx512)",
+                       env);
+  }
+  if (!SimdIsaAvailable(*parsed)) {
+    return fmt::format("HINDSIGHT_SIMD = \"{}\": this {} cannot run it (available: {})", env,
+                       HS_X86 ? "CPU" : "build", [] {
+                         std::string names;
+                         for (SimdIsa i : AvailableSimdIsas())
+                           names += (names.empty() ? "" : ", ") + std::string(SimdIsaName(i));
+                         return names;
+                       }());
+  }
+  *isa = *parsed;
+  return {};
+}
+
+}  // namespace
+
+std::string_view SimdIsaName(SimdIsa isa) {
+  switch (isa) {
+    case SimdIsa::kScalar:
+      return "scalar";
+    case SimdIsa::kAvx2:
+      return "avx2";
+    case SimdIsa::kAvx512:
+      return "avx512";
+  }
+  return "?";
+}
+
+std::optional<SimdIsa> ParseSimdIsa(std::string_view name) {
+  for (SimdIsa isa : {SimdIsa::kScalar, SimdIsa::kAvx2, SimdIsa::kAvx512})
+    if (name == SimdIsaName(isa)) return isa;
+  return std::nullopt;
+}
+
+bool SimdIsaAvailable(SimdIsa isa) {
+  switch (isa) {
+    case SimdIsa::kScalar:
+      return true;
+#if HS_X86
+    case SimdIsa::kAvx2:
+      return __builtin_cpu_supports("avx2");
+    case SimdIsa::kAvx512:
+      return __builtin_cpu_supports("avx512f");
+#else
+    default:
+      return false;
+#endif
+  }
+  return false;
+}
+
+std::vector<SimdIsa> AvailableSimdIsas() {
+  std::vector<SimdIsa> out;
+  for (SimdIsa isa : {SimdIsa::kScalar, SimdIsa::kAvx2, SimdIsa::kAvx512})
+    if (SimdIsaAvailable(isa)) out.push_back(isa);
+  return out;
+}
+
+namespace {
+std::atomic<int> forced{-1};
+}  // namespace
+
+void ForceSimdIsa(std::optional<SimdIsa> isa) {
+  HINDSIGHT_CHECK(!isa || SimdIsaAvailable(*isa));
+  forced = isa ? static_cast<int>(*isa) : -1;
+}
+
+SimdIsa ActiveSimdIsa() {
+  if (const int f = forced.load(std::memory_order_relaxed); f >= 0) return static_cast<SimdIsa>(f);
+  static SimdIsa isa = SimdIsa::kScalar;
+  static const std::string why = ActiveOrWhy(&isa);
+  if (!why.empty()) ThrowInvalid("{}", why);
+  return isa;
+}
+
+void CollisionSums(const collision_kernel::Input& in, double* sums, SimdIsa isa) {
+  HINDSIGHT_CHECK(SimdIsaAvailable(isa));
+  switch (isa) {
+    case SimdIsa::kScalar:
+      return collision_kernel::SumsScalar(in, sums);
+#if HS_X86
+    case SimdIsa::kAvx2:
+      return collision_kernel::SumsAvx2(in, sums);
+    case SimdIsa::kAvx512:
+      return collision_kernel::SumsAvx512(in, sums);
+#else
+    default:
+      break;
+#endif
+  }
+}
+
+}  // namespace hindsight
