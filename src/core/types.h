@@ -42,7 +42,8 @@ inline int WholeSteps(double period_s, double dt_s) {
 /// Wraps an angle to (-pi, pi].
 inline double WrapAngle(double angle_rad) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  double a = std::fmod(angle_rad, kTwoPi);  // (-2pi, 2pi)
+  // fmod is the identity below 2pi: skip it in the common case (same bits).
+  double a = std::abs(angle_rad) < kTwoPi ? angle_rad : std::fmod(angle_rad, kTwoPi);  // (-2pi, 2pi)
   if (a > std::numbers::pi) a -= kTwoPi;
   if (a <= -std::numbers::pi) a += kTwoPi;
   return a;

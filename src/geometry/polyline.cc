@@ -30,19 +30,24 @@ double DistanceToPolyline(const Point2& p, std::span<const Point2> polyline) {
   return best;
 }
 
-namespace {
-
-// Squared distance from p to segment [a, b], clamped at its ends. Both queries
-// compare these (not their square roots), so they agree on ties exactly.
-inline double SegmentDistanceSquared(const Point2& p, const Point2& a, const Point2& b) {
+PolylineIndex::Segment PolylineIndex::Segment::Of(const Point2& a, const Point2& b, int polyline) {
   const double vx = b.x_m - a.x_m, vy = b.y_m - a.y_m;
-  const double wx = p.x_m - a.x_m, wy = p.y_m - a.y_m;
   const double len2 = vx * vx + vy * vy;
-  double t = len2 > 0 ? (wx * vx + wy * vy) / len2 : 0.0;
+  return {a.x_m, a.y_m, vx, vy, len2 > 0 ? 1.0 / len2 : 0.0, polyline};
+}
+
+// Squared distance from p to the segment, clamped at its ends. Both queries
+// compare these (not their square roots), with this one formula, so they
+// agree on ties exactly.
+inline double PolylineIndex::Segment::DistanceSquared(const Point2& p) const {
+  const double wx = p.x_m - ax, wy = p.y_m - ay;
+  double t = (wx * vx + wy * vy) * inv_len2;
   t = t < 0 ? 0 : (t > 1 ? 1 : t);
   const double dx = wx - t * vx, dy = wy - t * vy;
   return dx * dx + dy * dy;
 }
+
+namespace {
 
 // Distance between two axis-aligned rectangles (0 when they touch).
 double RectRectDistance(double ax0, double ay0, double ax1, double ay1, double bx0, double by0,
@@ -63,8 +68,9 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
   for (int i = 0; i < static_cast<int>(polylines.size()); ++i) {
     const auto& pl = polylines[i];
     HINDSIGHT_CHECK(!pl.empty());
-    if (pl.size() == 1) segments_.push_back({pl[0], pl[0], i});
-    for (std::size_t k = 0; k + 1 < pl.size(); ++k) segments_.push_back({pl[k], pl[k + 1], i});
+    if (pl.size() == 1) segments_.push_back(Segment::Of(pl[0], pl[0], i));
+    for (std::size_t k = 0; k + 1 < pl.size(); ++k)
+      segments_.push_back(Segment::Of(pl[k], pl[k + 1], i));
     for (const auto& q : pl) {
       min_x = std::min(min_x, q.x_m), max_x = std::max(max_x, q.x_m);
       min_y = std::min(min_y, q.y_m), max_y = std::max(max_y, q.y_m);
@@ -100,10 +106,10 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
   std::vector<double> box(4 * num_segments);  // segment bounding boxes
   for (std::size_t s = 0; s < num_segments; ++s) {
     const auto& seg = segments_[s];
-    box[4 * s + 0] = std::min(seg.a.x_m, seg.b.x_m);
-    box[4 * s + 1] = std::min(seg.a.y_m, seg.b.y_m);
-    box[4 * s + 2] = std::max(seg.a.x_m, seg.b.x_m);
-    box[4 * s + 3] = std::max(seg.a.y_m, seg.b.y_m);
+    box[4 * s + 0] = std::min(seg.ax, seg.ax + seg.vx);
+    box[4 * s + 1] = std::min(seg.ay, seg.ay + seg.vy);
+    box[4 * s + 2] = std::max(seg.ax, seg.ax + seg.vx);
+    box[4 * s + 3] = std::max(seg.ay, seg.ay + seg.vy);
   }
   // Pass 1: U_c = (distance from the cell centre to its nearest segment) + half
   // the cell diagonal bounds the nearest distance of every point of the cell.
@@ -115,8 +121,7 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
       for (long cx = x0; cx <= x1; ++cx) {
         const Point2 centre{origin_x_ + (cx + 0.5) * cell_m_, origin_y_ + (cy + 0.5) * cell_m_};
         double& u = upper[static_cast<std::size_t>(cy * nx_ + cx)];
-        u = std::min(
-            u, ProjectOnSegment(centre, segments_[s].a, segments_[s].b).distance_m + half_diagonal);
+        u = std::min(u, std::sqrt(segments_[s].DistanceSquared(centre)) + half_diagonal);
       }
     }
   }
@@ -147,14 +152,15 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
     cell_start_[c + 1] = cell_start_[c] + lists[c].size();
   }
   cell_segments_.reserve(cell_start_.back());
-  for (const auto& l : lists) cell_segments_.insert(cell_segments_.end(), l.begin(), l.end());
+  for (const auto& l : lists)
+    for (int s : l) cell_segments_.push_back(segments_[s]);
 }
 
 PolylineIndex::Nearest PolylineIndex::QueryBruteForce(const Point2& p) const {
   int best_index = -1;
   double best_d2 = std::numeric_limits<double>::infinity();
   for (const auto& seg : segments_) {
-    const double d2 = SegmentDistanceSquared(p, seg.a, seg.b);
+    const double d2 = seg.DistanceSquared(p);
     if (d2 < best_d2 || (d2 == best_d2 && seg.polyline < best_index)) {
       best_d2 = d2;
       best_index = seg.polyline;
@@ -180,8 +186,8 @@ PolylineIndex::Nearest PolylineIndex::Query(const Point2& p) const {
   int best_index = -1;
   double best_d2 = std::numeric_limits<double>::infinity();
   for (std::size_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-    const Segment& seg = segments_[cell_segments_[k]];
-    const double d2 = SegmentDistanceSquared(p, seg.a, seg.b);
+    const Segment& seg = cell_segments_[k];
+    const double d2 = seg.DistanceSquared(p);
     if (d2 < best_d2 || (d2 == best_d2 && seg.polyline < best_index)) {
       best_d2 = d2;
       best_index = seg.polyline;

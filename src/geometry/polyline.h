@@ -51,9 +51,13 @@ class PolylineIndex {
   bool empty() const { return segments_.empty(); }
 
  private:
+  // A segment a -> a + v with 1/|v|² precomputed (0 for a point): the
+  // squared distance to it needs no division.
   struct Segment {
-    Point2 a, b;
+    double ax, ay, vx, vy, inv_len2;
     int polyline;
+    static Segment Of(const Point2& a, const Point2& b, int polyline);
+    double DistanceSquared(const Point2& p) const;
   };
   std::vector<Segment> segments_;
   double cell_m_ = 1.5;
@@ -61,7 +65,7 @@ class PolylineIndex {
   double origin_x_ = 0.0, origin_y_ = 0.0;
   long nx_ = 0, ny_ = 0;
   std::vector<std::size_t> cell_start_;  // CSR: cell c -> [start[c], start[c+1]) in cell_segments_
-  std::vector<int> cell_segments_;       // segment indices, ascending within a cell
+  std::vector<Segment> cell_segments_;   // copies of the segments, ascending index within a cell
   std::vector<std::uint8_t> cell_scan_;  // 1: the cell is answered by the full scan
 };
 

@@ -232,9 +232,10 @@ void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates
   const std::size_t K = sums.size();
   const std::size_t P = (K + kBlock - 1) / kBlock * kBlock;
   const double ox = ctx.ego_now.x_m, oy = ctx.ego_now.y_m;
-  auto wrap = [](double a) {
+  auto wrap = [](double a) {  // to [-π, π]; most headings already are
     constexpr double kTwoPi = 2.0 * std::numbers::pi;
-    return static_cast<float>(a - kTwoPi * std::nearbyint(a / kTwoPi));
+    if (std::abs(a) <= std::numbers::pi) return static_cast<float>(a);
+    return static_cast<float>(a - kTwoPi * std::nearbyint(a * (1.0 / kTwoPi)));
   };
   // One scratch per thread: a replan allocates nothing once it has warmed up.
   struct Scratch {
@@ -264,8 +265,10 @@ void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates
       const State& st = o.states[h];
       s.bx.push_back(static_cast<float>(st.x_m - ox));
       s.by.push_back(static_cast<float>(st.y_m - oy));
-      s.bc.push_back(static_cast<float>(std::cos(st.heading_rad)));
-      s.bs.push_back(static_cast<float>(std::sin(st.heading_rad)));
+      double c = 0.0, sn = 0.0;
+      ::sincos(st.heading_rad, &sn, &c);
+      s.bc.push_back(static_cast<float>(c));
+      s.bs.push_back(static_cast<float>(sn));
       s.bhl.push_back(static_cast<float>(0.5 * o.size.length_m));
       s.bhw.push_back(static_cast<float>(0.5 * o.size.width_m));
     }
