@@ -6,7 +6,7 @@ canonical regret it implies. It reads the store with Python's sqlite3 and
 NumPy alone (docs/format.md, "The store"), so it is an independent check of
 the scorer as well as a yardstick for its speed:
 
-  bench/score_reference.py STORE [--steps steps.csv]
+  bench/score_reference.py STORE [--steps steps.csv] [--scenes N]
 
 prints the evaluations (candidate x human x step) per second of the whole
 run (open, read, compute), and with --steps (a `hindsight score --steps`
@@ -52,38 +52,43 @@ def collision_kernel(kappa, d):
     return np.where(z >= 0, e / (1 + e), 1 / (1 + e))
 
 
-def lane_excess(px, py, lanes, ego_width):
-    """max(0, dist(p, nearest centreline) - (w - W)/2); ties to the first lane."""
-    if not lanes:
-        return np.zeros_like(px)
-    best = np.full(px.shape, np.inf)
-    width = np.zeros_like(px)
+def lane_segments(lanes):
+    """Every lane's centreline segments, concatenated in lane order: start,
+    direction, 1/|v|^2 (0 for a one-point lane), the lane's width."""
+    parts = []
     for points, w in lanes:
-        if len(points) == 1:
-            dist = np.hypot(px - points[0, 0], py - points[0, 1])
-        else:
-            ax, ay = points[:-1, 0], points[:-1, 1]
-            vx, vy = points[1:, 0] - ax, points[1:, 1] - ay
-            len2 = vx * vx + vy * vy
-            qx, qy = px[..., None] - ax, py[..., None] - ay
-            t = np.clip(np.where(len2 > 0, (qx * vx + qy * vy) / np.where(len2 > 0, len2, 1), 0),
-                        0, 1)
-            dist = np.hypot(qx - t * vx, qy - t * vy).min(axis=-1)
-        closer = dist < best
-        best = np.where(closer, dist, best)
-        width = np.where(closer, w, width)
-    return np.maximum(0.0, best - 0.5 * (width - ego_width))
+        a = points[:-1] if len(points) > 1 else points
+        v = points[1:] - points[:-1] if len(points) > 1 else np.zeros((1, 2))
+        len2 = (v ** 2).sum(axis=1)
+        inv = np.divide(1.0, len2, out=np.zeros_like(len2), where=len2 > 0)
+        parts.append(np.column_stack([a, v, inv, np.full(len(a), w)]))
+    return np.concatenate(parts) if parts else np.zeros((0, 6))
 
 
-def score_store(path):
+def lane_excess(px, py, segments, ego_width):
+    """max(0, dist(p, nearest centreline) - (w - W)/2); ties to the first lane."""
+    if len(segments) == 0:
+        return np.zeros_like(px)
+    ax, ay, vx, vy, inv, w = segments.T
+    wx, wy = px[..., None] - ax, py[..., None] - ay
+    t = np.clip((wx * vx + wy * vy) * inv, 0.0, 1.0)
+    d2 = (wx - t * vx) ** 2 + (wy - t * vy) ** 2
+    nearest = d2.argmin(axis=-1)  # the first segment of the smallest: the first lane on ties
+    dist = np.sqrt(np.take_along_axis(d2, nearest[..., None], axis=-1)[..., 0])
+    return np.maximum(0.0, dist - 0.5 * (w[nearest] - ego_width))
+
+
+def score_store(path, max_scenes=None):
     db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
     out = {}  # (scene id, replan index) -> (r_exec, r_best)
     evaluations = 0
-    for scene, scene_id, dt in db.execute("SELECT scene, id, dt_s FROM scenes ORDER BY scene"):
+    scenes = db.execute("SELECT scene, id, dt_s FROM scenes ORDER BY scene").fetchall()
+    for scene, scene_id, dt in scenes[:max_scenes]:
         p = dict(TPP_DEFAULTS)
         p.update(db.execute("SELECT name, value FROM reward_params WHERE scene = ?", (scene,)))
-        lanes = [(np.frombuffer(c, dtype="<f8").reshape(-1, 2), w) for w, c in db.execute(
-            "SELECT width_m, centerline FROM lanes WHERE scene = ? ORDER BY idx", (scene,))]
+        segments = lane_segments([(np.frombuffer(c, dtype="<f8").reshape(-1, 2), w) for w, c in
+                                  db.execute("SELECT width_m, centerline FROM lanes WHERE "
+                                             "scene = ? ORDER BY idx", (scene,))])
         agents = []
         for length, width, is_ego, n, rows, observed in db.execute(
                 "SELECT length_m, width_m, is_ego, num_rows, rows, observed FROM agents "
@@ -115,7 +120,7 @@ def score_store(path):
                         ohl, ohw)  # [K, H, M]
             k = np.where(mask, collision_kernel(p["collision_sharpness"], d), 0.0)
             collision = k.sum(axis=(1, 2)) / H
-            lane = lane_excess(c[..., 0], c[..., 1], lanes, ego[1]).mean(axis=1) \
+            lane = lane_excess(c[..., 0], c[..., 1], segments, ego[1]).mean(axis=1) \
                 if p["w_lane"] != 0 else 0.0
             d_sat = max(now[3], 2.0) * H * dt
             progress = (2 / math.pi) * np.arctan(np.hypot(c[:, -1, 0] - now[0],
@@ -136,9 +141,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("store")
     ap.add_argument("--steps", help="hindsight score --steps table (CSV) of the same store")
+    ap.add_argument("--scenes", type=int, help="only the first N scenes (the rate is per "
+                    "evaluation, so a few scenes measure it)")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    rewards, evaluations = score_store(args.store)
+    rewards, evaluations = score_store(args.store, args.scenes)
     seconds = time.perf_counter() - t0
     print(f"numpy reference: {len(rewards)} replans, {evaluations:.3g} evaluations in "
           f"{seconds:.2f} s: {evaluations / seconds:.3g} evaluations/s (1 thread, numpy "
@@ -149,7 +156,10 @@ def main():
             rows = csv.DictReader(line for line in f if not line.startswith("#"))
             n = 0
             for row in rows:
-                r_exec, r_best = rewards[(row["scene"], int(row["replan"]))]
+                key = (row["scene"], int(row["replan"]))
+                if key not in rewards and args.scenes is not None:
+                    continue
+                r_exec, r_best = rewards[key]
                 for name, ref in (("r_exec", r_exec), ("r_best", r_best),
                                   ("rm", r_best - r_exec)):
                     worst[name] = max(worst[name], abs(float(row[name]) - ref)
