@@ -19,6 +19,7 @@
 #include "experiments/example_dataset.h"
 #include "io/scene_sources.h"
 #include "io/store.h"
+#include "reward/simd.h"
 #include "reward/tpp.h"
 #include "scoring/scorer.h"
 
@@ -80,8 +81,9 @@ BENCHMARK(BM_ScoreStore)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The tpp reward of one replan (100 candidates, 12 humans, 30 steps), fast
-// path and exact oracle.
+// The tpp reward of one replan (100 candidates, 12 humans, 30 steps) at each
+// precision: /precision:0 float32 (/isa: 0 scalar, 1 AVX2, 2 AVX-512),
+// 1 float64, 2 the reference (docs/method.md §4.2).
 void BM_TppReplan(benchmark::State& state) {
   static const Deployment d = MakeExampleScene(BenchOptions(), 1);
   const Replan& r = d.replans[10];
@@ -96,19 +98,29 @@ void BM_TppReplan(benchmark::State& state) {
       d.agents[0].rows[r.step], d.agents[0].size, d.dt_s, r.horizon, others, &lanes};
   TppReward reward{TppParams{}};
   std::vector<double> out(r.num_candidates);
-  const bool exact = state.range(0) != 0;
+  const auto precision = static_cast<RewardPrecision>(state.range(0));
+  const auto isa = static_cast<SimdIsa>(state.range(1));
+  if (!SimdIsaAvailable(isa)) {
+    state.SkipWithError("this CPU cannot run that instruction set");
+    return;
+  }
+  ForceSimdIsa(isa);
   for (auto _ : state) {
-    if (exact)
-      reward.EvaluateExact(ctx, r.candidates, out);
-    else
-      reward.Evaluate(ctx, r.candidates, out);
+    reward.EvaluateAt(precision, ctx, r.candidates, out);
     benchmark::DoNotOptimize(out.data());
   }
+  ForceSimdIsa(std::nullopt);
   state.counters["evals/s"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * r.num_candidates * r.horizon * others.size(),
       benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TppReplan)->Arg(0)->Arg(1)->ArgNames({"exact"});
+BENCHMARK(BM_TppReplan)
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({0, 2})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->ArgNames({"precision", "isa"});
 
 }  // namespace
 }  // namespace hindsight

@@ -4,6 +4,12 @@
 # registered with CTest test by test. TORCH_TESTS are tests that need the
 # LibTorch plugin at run time (src/torchplugin/): they join the program, which
 # then depends on the plugin, only when HINDSIGHT_WITH_TORCH is on.
+# Test programs: their own code needs no -O2 (the libraries they test keep
+# it), and -O1 compiles them about a quarter faster (CI builds twice, cold).
+function(hindsight_test_options target)
+  target_compile_options(${target} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
+endfunction()
+
 function(hindsight_module)
   cmake_parse_arguments(M "" "NAME" "SOURCES;DEPS;TESTS;TORCH_TESTS;TEST_DEPS" ${ARGN})
   set(target hindsight_${M_NAME})
@@ -20,6 +26,7 @@ function(hindsight_module)
       add_dependencies(${target}_test hindsight_torch)
     endif()
     target_link_libraries(${target}_test PRIVATE ${target} ${M_TEST_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+    hindsight_test_options(${target}_test)
     target_compile_definitions(${target}_test PRIVATE HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     # Tests are listed when CTest runs (PRE_TEST). A torch-linked program under
     # ASan takes ~4 s just to start, more on a busy machine, so the 5 s default

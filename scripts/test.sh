@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: builds hindsight and runs every test with CTest.
 #   scripts/test.sh             optimised build, every test (unit + CLI)
-#   scripts/test.sh --sanitize  AddressSanitizer + UBSan build, every unit test again,
-#                               the LibTorch plugin's included (not the CLI end-to-end
-#                               tests: they run in the optimised pass, and the asan
-#                               preset does not build the CLI)
+#   scripts/test.sh --sanitize  AddressSanitizer + UBSan build, every test again: unit,
+#                               the LibTorch plugin's, and the CLI end-to-end tests (the
+#                               CLI and the plugin are built with the sanitizers too)
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # The real pedestrian recordings are not in the repository: the tests that
@@ -26,8 +25,4 @@ if [[ "${1:-}" == "--sanitize" ]]; then preset=asan; fi
 # chromium: the report's browser test (headless: DOM, screenshot, console).
 "$repo/scripts/setup.sh" "$preset" chromium
 cd "$repo"
-if [[ "$preset" == asan ]]; then
-  ctest --preset asan --label-exclude cli
-else
-  ctest --preset default
-fi
+ctest --preset "$preset"

@@ -25,6 +25,7 @@ if(HINDSIGHT_BUILD_TESTS)
     target_compile_definitions(${name} PRIVATE HINDSIGHT_CLI="$<TARGET_FILE:hindsight>"
                                                HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${name} hindsight)
+    hindsight_test_options(${name})
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 300 PROPERTIES LABELS "cli")
   endfunction()
   hindsight_cli_test(hindsight_cli_test test/cli_test.cc)                # every command
