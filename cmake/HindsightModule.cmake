@@ -4,10 +4,13 @@
 # registered with CTest test by test. TORCH_TESTS are tests that need the
 # LibTorch plugin at run time (src/torchplugin/): they join the program, which
 # then depends on the plugin, only when HINDSIGHT_WITH_TORCH is on.
-# Test programs: their own code needs no -O2 (the libraries they test keep
-# it), and -O1 compiles them about a quarter faster (CI builds twice, cold).
+# Test programs: their own code needs no optimisation of its own (the
+# libraries they test keep theirs: -O2, or -O1 under the sanitizers), and CI
+# builds twice from cold: -O1 compiles them about a quarter faster in the
+# optimised build, -O0 a third to a half faster in the sanitizer build.
 function(hindsight_test_options target)
-  target_compile_options(${target} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
+  target_compile_options(${target} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>
+                                           $<$<CONFIG:Debug>:-O0>)
 endfunction()
 
 function(hindsight_module)

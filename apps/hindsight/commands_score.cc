@@ -132,9 +132,8 @@ void AddScoreCommand(CLI::App& app) {
                  "score: %zu scenes, %.3g evaluations (candidate x human x step) in %.2f s on %d "
                  "threads (rewards %s): %.3g evaluations/s; peak memory %.1f MiB%s%s\n",
                  s.scenes, static_cast<double>(s.evaluations), s.seconds, s.threads,
-                 rewards.c_str(), rate,
-                 usage.ru_maxrss / 1024.0, args->out.empty() ? "" : "; table in ",
-                 args->out.c_str());
+                 rewards.c_str(), rate, usage.ru_maxrss / 1024.0,
+                 args->out.empty() ? "" : "; table in ", args->out.c_str());
   });
 }
 

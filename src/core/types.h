@@ -43,7 +43,8 @@ inline int WholeSteps(double period_s, double dt_s) {
 inline double WrapAngle(double angle_rad) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   // fmod is the identity below 2pi: skip it in the common case (same bits).
-  double a = std::abs(angle_rad) < kTwoPi ? angle_rad : std::fmod(angle_rad, kTwoPi);  // (-2pi, 2pi)
+  double a =
+      std::abs(angle_rad) < kTwoPi ? angle_rad : std::fmod(angle_rad, kTwoPi);  // (-2pi, 2pi)
   if (a > std::numbers::pi) a -= kTwoPi;
   if (a <= -std::numbers::pi) a += kTwoPi;
   return a;

@@ -26,7 +26,7 @@ namespace hindsight {
 
 /// How scenes are drawn.
 struct RenderOptions {
-  double beta = 1.0;          ///< Luce-Shepard rationality of P(a_k) and GRM (finite, >= 0)
+  double beta = 1.0;  ///< Luce-Shepard rationality of P(a_k) and GRM (finite, >= 0)
   /// Replay rewards by the float32 kernel (default), float64 or the reference.
   RewardPrecision precision = RewardPrecision::kFloat32;
   /// The view keeps to ego ± view_radius_m (m, > 0): agents farther than this

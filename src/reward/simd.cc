@@ -22,8 +22,8 @@ std::string ActiveOrWhy(SimdIsa* isa) {
   }
   const std::optional<SimdIsa> parsed = ParseSimdIsa(env);
   if (!parsed) {
-    return fmt::format("HINDSIGHT_SIMD = \"{}\": not an instruction set (known: scalar, avx2, avx512)",
-                       env);
+    return fmt::format(
+        "HINDSIGHT_SIMD = \"{}\": not an instruction set (known: scalar, avx2, avx512)", env);
   }
   if (!SimdIsaAvailable(*parsed)) {
     return fmt::format("HINDSIGHT_SIMD = \"{}\": this {} cannot run it (available: {})", env,

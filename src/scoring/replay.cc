@@ -14,15 +14,22 @@ std::string ReplayOptions::Validate() const {
   return {};
 }
 
-std::vector<AgentFuture> ObservedFutures(const Deployment& d, const Replan& r, int ego) {
-  std::vector<AgentFuture> futures;
-  futures.reserve(d.agents.size());
+void ObservedFutures(const Deployment& d, const Replan& r, int ego,
+                     std::vector<AgentFuture>* futures) {
+  futures->resize(d.agents.size());  // at most; trimmed below
+  std::size_t i = 0;
   for (int j = 0; j < static_cast<int>(d.agents.size()); ++j) {
     if (j == ego) continue;
-    AgentFuture& f = futures.emplace_back();
+    AgentFuture& f = (*futures)[i++];
     f.size = d.agents[j].size;
     d.agents[j].Window(r.step + 1, r.horizon, &f.states, &f.observed);
   }
+  futures->resize(i);
+}
+
+std::vector<AgentFuture> ObservedFutures(const Deployment& d, const Replan& r, int ego) {
+  std::vector<AgentFuture> futures;
+  ObservedFutures(d, r, ego, &futures);
   return futures;
 }
 
@@ -37,7 +44,8 @@ ReplanReplay ReplayReplan(const Deployment& d, const Replan& r, const Reward& re
   if (const std::string why = options.Validate(); !why.empty())
     ThrowInvalid("replay options: {}", why);
   const int ego = d.ego_index();
-  const std::vector<AgentFuture> futures = ObservedFutures(d, r, ego);
+  thread_local std::vector<AgentFuture> futures;  // reused: no allocation per replan
+  ObservedFutures(d, r, ego, &futures);
   const RewardContext ctx{
       d.agents[ego].rows[r.step], d.agents[ego].size, d.dt_s, r.horizon, futures, &lanes};
   ReplanReplay out;

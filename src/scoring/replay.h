@@ -40,6 +40,9 @@ struct ReplayOptions {
 /// r.step + h + 1, like the candidates' rows, masked where unobserved.
 /// `ego` is d.ego_index().
 std::vector<AgentFuture> ObservedFutures(const Deployment& d, const Replan& r, int ego);
+/// The same into `*futures`, reusing its memory (the scorer's inner loop).
+void ObservedFutures(const Deployment& d, const Replan& r, int ego,
+                     std::vector<AgentFuture>* futures);
 
 /// What one replan looks like in hindsight.
 struct ReplanReplay {

@@ -162,8 +162,8 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
       v.best = regret.best;
       if (m.trfd && r.predicted_rewards) {
         // Against the float64 reward: the logged rewards are float64 (ReplayOptions).
-        if (const auto q = ComputeTrfd(*r.predicted_rewards, replay.executed_reward_float64,
-                                       options.trfd_p)) {
+        if (const auto q =
+                ComputeTrfd(*r.predicted_rewards, replay.executed_reward_float64, options.trfd_p)) {
           v.trfd_q = q->q;
           v.trfd_flag = q->flagged ? 1.0 : 0.0;
           trfd_steps.push_back(*q);

@@ -32,13 +32,13 @@ struct MetricSet {
 
 struct ScoreOptions {
   MetricSet metrics;
-  double beta = 1.0;          ///< Luce-Shepard rationality of GRM, 1 / reward units (>= 0)
-  int min_k = 5;              ///< k of minADE_k / minFDE_k (>= 1)
-  double trfd_p = 0.2;        ///< TRFD quantile, 0 < p < 1
+  double beta = 1.0;    ///< Luce-Shepard rationality of GRM, 1 / reward units (>= 0)
+  int min_k = 5;        ///< k of minADE_k / minFDE_k (>= 1)
+  double trfd_p = 0.2;  ///< TRFD quantile, 0 < p < 1
   /// Rewards by the float32 kernel (default), in float64, or by the slow
   /// float64 reference (Reward::EvaluateAt, docs/method.md §4.2).
   RewardPrecision precision = RewardPrecision::kFloat32;
-  bool keep_steps = false;    ///< also return the per-replan table
+  bool keep_steps = false;  ///< also return the per-replan table
   /// Also the scene's closed-loop measures (Deployment::closed_loop) as the
   /// columns ClosedLoopColumns(), after the metrics' columns.
   bool closed_loop = false;

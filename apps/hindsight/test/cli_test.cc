@@ -599,9 +599,9 @@ TEST_F(CliTest, ScoresAreTheSameBytesOnEveryInstructionSet) {
   RunOk({"example", "--out", "demo.db", "--scenes", "4"});
   std::vector<std::string> ran;
   for (const std::string isa : {"scalar", "avx2", "avx512"}) {
-    const RunResult r = Run({"score", "demo.db", "--out", isa + ".csv", "--steps",
-                             isa + "_steps.csv", "--quiet"},
-                            {"HINDSIGHT_SIMD=" + isa});
+    const RunResult r =
+        Run({"score", "demo.db", "--out", isa + ".csv", "--steps", isa + "_steps.csv", "--quiet"},
+            {"HINDSIGHT_SIMD=" + isa});
     if (r.exit_code == kUsageError) {  // this CPU cannot run it
       EXPECT_THAT(r.err, HasSubstr("HINDSIGHT_SIMD = \"" + isa + "\": this CPU cannot run it"));
       EXPECT_EQ(Lines(r.err).size(), 1u) << r.err;

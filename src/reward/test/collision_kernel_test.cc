@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "reward/simd.h"
+#include "reward/test/random_traffic.h"
 #include "reward/tpp.h"
 
 namespace hindsight {
@@ -90,8 +91,7 @@ TEST(CollisionKernelTest, HandWorkedGapsOnEveryIsa) {
       const KernelCase c = OnePair(k.ego_heading, k.x, k.y, k.heading);
       const double gap = k.gap;
       const double expected = Sigmoid(-4.0 * gap);
-      EXPECT_NEAR(Sums(c, isa)[0], expected, 1e-5 * expected)
-          << SimdIsaName(isa) << " gap " << gap;
+      EXPECT_NEAR(Sums(c, isa)[0], expected, 1e-5 * expected) << SimdIsaName(isa) << " gap " << gap;
     }
   }
 }
@@ -157,34 +157,21 @@ TEST(CollisionKernelTest, EveryIsaGivesTheScalarBits) {
 // same bits whichever build runs.
 TEST(CollisionKernelTest, Float32RewardWithinToleranceOfReferenceOnEveryIsa) {
   RoadMap map;
-  map.lanes.push_back({"l0", {{-50, 0}, {150, 0}}, 3.5});
-  map.lanes.push_back({"l1", {{-50, 3.5}, {150, 3.5}}, 3.5});
+  map.lanes.push_back({"l0", {{50, 20}, {150, 20}, {250, 21}}, 3.5});
+  map.lanes.push_back({"l1", {{50, 23.5}, {150, 23.5}, {250, 24.5}}, 3.5});
   const LaneLocator lanes(map);
   TppReward reward(TppParams{});
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   double worst = 0.0;
   int contacts = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    const int H = 30, K = 1 + static_cast<int>(rng() % 100), M = 12;
-    std::vector<AgentFuture> others;
-    for (int j = 0; j < M; ++j) {
-      AgentFuture f;
-      f.size = {4.5, 1.9};
-      const double x0 = 40 * u(rng), y0 = 4 * u(rng) + 1.75, v = 8 + 4 * u(rng);
-      for (int h = 0; h < H; ++h) {
-        f.states.push_back({100.0 + x0 + v * 0.1 * (h + 1), 20.0 + y0, 0.2 * u(rng), v});
-        f.observed.push_back(rng() % 5 != 0);
-      }
-      others.push_back(f);
-    }
-    std::vector<State> cands;
-    for (int k = 0; k < K; ++k) {
-      const double lat = 3 * u(rng), v = 10 + 3 * u(rng);
-      for (int h = 0; h < H; ++h)
-        cands.push_back({100.0 + v * 0.1 * (h + 1), 20.0 + lat * (h + 1) / H,
-                         0.1 * u(rng) + (k % 7 == 0 ? 2 * std::numbers::pi : 0.0), v});
-    }
+    const int H = 30, K = 1 + static_cast<int>(rng() % 100);
+    test::RandomTrafficOptions o;
+    o.candidates = K, o.origin = {100.0, 20.0}, o.lane_y = 1.75, o.lane_spread = 4;
+    o.other_heading = 0.2, o.candidate_heading = 0.1, o.unwrapped_every = 7;
+    const test::RandomTraffic t = test::DrawTraffic(rng, o);
+    const std::vector<AgentFuture>& others = t.others;
+    const std::vector<State>& cands = t.candidates;
     RewardContext ctx;
     ctx.ego_now = {100.0, 20.0, 0, 10};
     ctx.ego_size = {4.5, 1.9};
@@ -201,8 +188,8 @@ TEST(CollisionKernelTest, Float32RewardWithinToleranceOfReferenceOnEveryIsa) {
       for (int k = 0; k < K; ++k) {
         const double err = std::abs(f32[k] - exact[k]) / std::max(1.0, std::abs(exact[k]));
         worst = std::max(worst, err);
-        contacts += isa == SimdIsa::kScalar && reward.Terms(ctx, std::span(cands).subspan(
-                                                               k * H, H)).collision > 1e-3;
+        contacts += isa == SimdIsa::kScalar &&
+                    reward.Terms(ctx, std::span(cands).subspan(k * H, H)).collision > 1e-3;
       }
       if (first.empty()) first = f32;
       EXPECT_EQ(std::memcmp(first.data(), f32.data(), K * sizeof(double)), 0) << SimdIsaName(isa);

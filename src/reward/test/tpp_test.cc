@@ -8,6 +8,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "reward/test/random_traffic.h"
 
 namespace hindsight {
 namespace {
@@ -126,7 +127,6 @@ TEST(TppRewardTest, RewardCombinesTermsWithTheirWeights) {
 
 TEST(TppRewardTest, FastEvaluationMatchesExactOnRandomTraffic) {
   std::mt19937_64 rng(1234);
-  std::uniform_real_distribution<double> u(-1, 1);
   RoadMap map;
   for (int l = 0; l < 3; ++l) {
     std::vector<Point2> line;
@@ -137,24 +137,10 @@ TEST(TppRewardTest, FastEvaluationMatchesExactOnRandomTraffic) {
   TppReward reward(TppParams{});
   double worst = 0;
   for (int trial = 0; trial < 50; ++trial) {
-    const int H = 30, K = 20, M = 12;
-    std::vector<AgentFuture> others;
-    for (int j = 0; j < M; ++j) {
-      AgentFuture f;
-      f.size = {4.5, 1.9};
-      const double x0 = 40 * u(rng), y0 = 4 + 5 * u(rng), v = 8 + 4 * u(rng);
-      for (int h = 0; h < H; ++h) {
-        f.states.push_back({x0 + v * 0.1 * (h + 1), y0, 0.1 * u(rng), v});
-        f.observed.push_back(rng() % 5 != 0);
-      }
-      others.push_back(f);
-    }
-    std::vector<State> cands;
-    for (int k = 0; k < K; ++k) {
-      const double lat = 3 * u(rng), v = 10 + 3 * u(rng);
-      for (int h = 0; h < H; ++h)
-        cands.push_back({v * 0.1 * (h + 1), lat * (h + 1) / H, 0.05 * u(rng), v});
-    }
+    const int H = 30, K = 20;
+    const test::RandomTraffic t = test::DrawTraffic(rng, {});
+    const std::vector<AgentFuture>& others = t.others;
+    const std::vector<State>& cands = t.candidates;
     const RewardContext ctx = Context(H, 10, others, &lanes);
     std::vector<double> fast(K), exact(K);
     reward.Evaluate(ctx, cands, fast);
