@@ -221,17 +221,16 @@ void CollisionSums64(const RewardContext& ctx, std::span<const State> candidates
   }
 }
 
-// The same sums by the float32 kernel (collision_kernel.h): positions
-// relative to the ego's position at the replan (subtracted in float64, so
-// that float32 keeps ~1e-6 m over the few tens of metres that matter),
-// headings wrapped to [-π, π].
+// The same sums by the float32 kernel (collision_kernel.h): positions at
+// step h relative to the first candidate's position at step h (subtracted in
+// float64, so that float32 keeps ~1e-6 m over the ~10 m within which agents
+// contribute anything, wherever the step is), headings wrapped to [-π, π].
 void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates, double kappa,
                      double skip_beyond, std::span<double> sums) {
   using collision_kernel::kBlock;
   const int H = ctx.horizon;
   const std::size_t K = sums.size();
   const std::size_t P = (K + kBlock - 1) / kBlock * kBlock;
-  const double ox = ctx.ego_now.x_m, oy = ctx.ego_now.y_m;
   auto wrap = [](double a) {  // to [-π, π]; most headings already are
     constexpr double kTwoPi = 2.0 * std::numbers::pi;
     if (std::abs(a) <= std::numbers::pi) return static_cast<float>(a);
@@ -249,6 +248,7 @@ void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates
     float* x = s.ex.data() + static_cast<std::size_t>(h) * P;
     float* y = s.ey.data() + static_cast<std::size_t>(h) * P;
     float* th = s.eh.data() + static_cast<std::size_t>(h) * P;
+    const double ox = candidates[h].x_m, oy = candidates[h].y_m;  // the step's origin
     for (std::size_t k = 0; k < P; ++k) {
       // Padding lanes repeat the last candidate; their sums are dropped.
       const State& e = candidates[std::min(k, K - 1) * H + h];
@@ -260,6 +260,7 @@ void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates
   s.start.assign(1, 0);
   for (auto* v : {&s.bx, &s.by, &s.bc, &s.bs, &s.bhl, &s.bhw}) v->clear();
   for (int h = 0; h < H; ++h) {
+    const double ox = candidates[h].x_m, oy = candidates[h].y_m;
     for (const auto& o : ctx.others) {
       if (!o.observed[h]) continue;
       const State& st = o.states[h];
