@@ -19,7 +19,8 @@ hs="$repo/build/default/bin/hindsight"
 python=/usr/bin/python3
 if ! "$python" -c "import numpy" 2>/dev/null; then
   echo "score_throughput: installing python3-numpy for the NumPy reference" >&2
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3-numpy >/dev/null
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq && apt-get install -y -qq --no-install-recommends python3-numpy >/dev/null
 fi
 work="${1:-/tmp/hindsight-bench}"
 mkdir -p "$work"
