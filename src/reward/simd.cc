@@ -14,6 +14,8 @@ namespace {
 #define HS_X86 0
 #endif
 
+std::atomic<int> forced{-1};  // ForceSimdIsa: an ISA, or -1 for none
+
 std::string ActiveOrWhy(SimdIsa* isa) {
   const char* env = std::getenv("HINDSIGHT_SIMD");
   if (env == nullptr || *env == '\0') {
@@ -81,10 +83,6 @@ std::vector<SimdIsa> AvailableSimdIsas() {
     if (SimdIsaAvailable(isa)) out.push_back(isa);
   return out;
 }
-
-namespace {
-std::atomic<int> forced{-1};
-}  // namespace
 
 void ForceSimdIsa(std::optional<SimdIsa> isa) {
   HINDSIGHT_CHECK(!isa || SimdIsaAvailable(*isa));

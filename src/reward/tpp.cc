@@ -171,27 +171,39 @@ constexpr double kSkippedMassFloat64 = 1e-18;
 // and below the float32 resolution of a reward of magnitude >= 1e-2.
 constexpr double kSkippedMassFloat32 = 1e-10;
 
+// The other agents' observed boxes at each step h: boxes[start[h] ..
+// start[h + 1]), centre, cos/sin of the heading and half extents, float64.
+// Both collision sums read them; one scratch per thread, reused.
+struct ObservedBoxes {
+  struct Box {
+    double x, y, c, s, hl, hw;
+  };
+  std::vector<Box> boxes;
+  std::vector<std::size_t> start;
+};
+
+const ObservedBoxes& BoxesOf(const RewardContext& ctx) {
+  thread_local ObservedBoxes out;
+  out.boxes.clear();
+  out.start.assign(1, 0);
+  for (int h = 0; h < ctx.horizon; ++h) {
+    for (const auto& o : ctx.others) {
+      if (!o.observed[h]) continue;
+      const State& st = o.states[h];
+      out.boxes.push_back({st.x_m, st.y_m, std::cos(st.heading_rad), std::sin(st.heading_rad),
+                           0.5 * o.size.length_m, 0.5 * o.size.width_m});
+    }
+    out.start.push_back(out.boxes.size());
+  }
+  return out;
+}
+
 // Σ_h Σ_j σ(-κ·d) per candidate, float64, skipping provably negligible pairs.
 void CollisionSums64(const RewardContext& ctx, std::span<const State> candidates, double kappa,
                      double skip_beyond, std::span<double> sums) {
   const int H = ctx.horizon;
   const double e_hl = 0.5 * ctx.ego_size.length_m, e_hw = 0.5 * ctx.ego_size.width_m;
-  // Observed other boxes per step, structure of arrays: [h][i].
-  struct OtherBox {
-    double x, y, c, s, hl, hw;
-  };
-  std::vector<std::size_t> start(static_cast<std::size_t>(H) + 1, 0);
-  std::vector<OtherBox> boxes;
-  boxes.reserve(ctx.others.size() * H);
-  for (int h = 0; h < H; ++h) {
-    for (const auto& o : ctx.others) {
-      if (!o.observed[h]) continue;
-      const State& st = o.states[h];
-      boxes.push_back({st.x_m, st.y_m, std::cos(st.heading_rad), std::sin(st.heading_rad),
-                       0.5 * o.size.length_m, 0.5 * o.size.width_m});
-    }
-    start[h + 1] = boxes.size();
-  }
+  const ObservedBoxes& boxes = BoxesOf(ctx);
   for (std::size_t k = 0; k < sums.size(); ++k) {
     const std::span<const State> e = candidates.subspan(k * H, H);
     double collision = 0.0;
@@ -199,8 +211,8 @@ void CollisionSums64(const RewardContext& ctx, std::span<const State> candidates
       const State& eh = e[h];
       bool have_trig = false;
       double ec = 0.0, es = 0.0;
-      for (std::size_t i = start[h]; i < start[h + 1]; ++i) {
-        const OtherBox& b = boxes[i];
+      for (std::size_t i = boxes.start[h]; i < boxes.start[h + 1]; ++i) {
+        const ObservedBoxes::Box& b = boxes.boxes[i];
         const double dx = b.x - eh.x_m, dy = b.y - eh.y_m;
         const double along = std::abs(dx * b.c + dy * b.s) - b.hl;
         const double across = std::abs(dy * b.c - dx * b.s) - b.hw;
@@ -257,24 +269,20 @@ void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates
       th[k] = wrap(e.heading_rad);
     }
   }
-  s.start.assign(1, 0);
-  for (auto* v : {&s.bx, &s.by, &s.bc, &s.bs, &s.bhl, &s.bhw}) v->clear();
+  const ObservedBoxes& boxes = BoxesOf(ctx);
+  const std::size_t n = boxes.boxes.size();
+  for (auto* v : {&s.bx, &s.by, &s.bc, &s.bs, &s.bhl, &s.bhw}) v->resize(n);
+  s.start.resize(static_cast<std::size_t>(H) + 1);
   for (int h = 0; h < H; ++h) {
     const double ox = candidates[h].x_m, oy = candidates[h].y_m;
-    for (const auto& o : ctx.others) {
-      if (!o.observed[h]) continue;
-      const State& st = o.states[h];
-      s.bx.push_back(static_cast<float>(st.x_m - ox));
-      s.by.push_back(static_cast<float>(st.y_m - oy));
-      double c = 0.0, sn = 0.0;
-      ::sincos(st.heading_rad, &sn, &c);
-      s.bc.push_back(static_cast<float>(c));
-      s.bs.push_back(static_cast<float>(sn));
-      s.bhl.push_back(static_cast<float>(0.5 * o.size.length_m));
-      s.bhw.push_back(static_cast<float>(0.5 * o.size.width_m));
+    for (std::size_t i = boxes.start[h]; i < boxes.start[h + 1]; ++i) {
+      const ObservedBoxes::Box& b = boxes.boxes[i];
+      s.bx[i] = static_cast<float>(b.x - ox), s.by[i] = static_cast<float>(b.y - oy);
+      s.bc[i] = static_cast<float>(b.c), s.bs[i] = static_cast<float>(b.s);
+      s.bhl[i] = static_cast<float>(b.hl), s.bhw[i] = static_cast<float>(b.hw);
     }
-    s.start.push_back(static_cast<std::int32_t>(s.bx.size()));
   }
+  for (int h = 0; h <= H; ++h) s.start[h] = static_cast<std::int32_t>(boxes.start[h]);
   collision_kernel::Input in;
   in.padded_candidates = static_cast<int>(P);
   in.horizon = H;
