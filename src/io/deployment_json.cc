@@ -12,20 +12,12 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "io/json_guard.h"
 
 namespace hindsight {
 namespace {
 
 using Json = nlohmann::ordered_json;
-
-constexpr std::size_t kMaxValueChars = 60;
-
-// A JSON value as it appears in an error message, shortened.
-std::string Brief(const Json& j) {
-  std::string s = j.dump();
-  if (s.size() > kMaxValueChars) s = s.substr(0, kMaxValueChars - 3) + "...";
-  return s;
-}
 
 // Line and column (1-based) of byte `offset` of `text`.
 std::string Position(std::string_view text, std::size_t offset) {
@@ -71,9 +63,12 @@ std::string_view NonFiniteLiteralAt(std::string_view text, std::size_t at, std::
 // Parses JSON text; turns nlohmann's errors into one InvalidInput line.
 Json ParseJsonText(std::string_view text, const std::string& source) {
   // Keys must be unique within an object (nlohmann would keep the last one
-  // silently, e.g. two "a1" entries of `states`).
+  // silently, e.g. two "a1" entries of `states`); nesting is bounded.
   std::vector<std::set<std::string>> keys;
-  const Json::parser_callback_t unique_keys = [&](int, Json::parse_event_t event, Json& parsed) {
+  const Json::parser_callback_t unique_keys = [&](int depth, Json::parse_event_t event,
+                                                  Json& parsed) {
+    if (event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start)
+      CheckJsonDepth(depth, source);
     if (event == Json::parse_event_t::object_start) {
       keys.emplace_back();
     } else if (event == Json::parse_event_t::object_end) {
@@ -145,44 +140,44 @@ class Reader {
   }
 
   const Json& Object(const Json& j, const std::string& path) const {
-    if (!j.is_object()) Fail(path, Brief(j), "must be a JSON object");
+    if (!j.is_object()) Fail(path, BriefJson(j), "must be a JSON object");
     return j;
   }
   const Json& Array(const Json& j, const std::string& path) const {
-    if (!j.is_array()) Fail(path, Brief(j), "must be a JSON array");
+    if (!j.is_array()) Fail(path, BriefJson(j), "must be a JSON array");
     return j;
   }
   const Json& Array(const Json& j, std::size_t size, const std::string& path,
                     const char* what) const {
-    if (!j.is_array() || j.size() != size) Fail(path, Brief(j), what);
+    if (!j.is_array() || j.size() != size) Fail(path, BriefJson(j), what);
     return j;
   }
   std::string String(const Json& j, const std::string& path) const {
-    if (!j.is_string()) Fail(path, Brief(j), "must be a string");
+    if (!j.is_string()) Fail(path, BriefJson(j), "must be a string");
     return j.get<std::string>();
   }
   bool Bool(const Json& j, const std::string& path) const {
-    if (!j.is_boolean()) Fail(path, Brief(j), "must be true or false");
+    if (!j.is_boolean()) Fail(path, BriefJson(j), "must be true or false");
     return j.get<bool>();
   }
   double Number(const Json& j, const std::string& path) const {
-    if (!j.is_number()) Fail(path, Brief(j), "must be a number");
+    if (!j.is_number()) Fail(path, BriefJson(j), "must be a number");
     const double v = j.get<double>();
-    if (!std::isfinite(v)) Fail(path, Brief(j), "must be a finite number");
+    if (!std::isfinite(v)) Fail(path, BriefJson(j), "must be a finite number");
     return v;
   }
   std::int64_t Integer(const Json& j, const std::string& path) const {
-    if (!j.is_number_integer()) Fail(path, Brief(j), "must be an integer");
+    if (!j.is_number_integer()) Fail(path, BriefJson(j), "must be an integer");
     if (j.is_number_unsigned() &&
         j.get<std::uint64_t>() >
             static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
-      Fail(path, Brief(j), "must fit in a signed 64-bit integer");
+      Fail(path, BriefJson(j), "must fit in a signed 64-bit integer");
     return j.get<std::int64_t>();
   }
   int Int(const Json& j, const std::string& path) const {
     const std::int64_t v = Integer(j, path);
     if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-      Fail(path, Brief(j), "out of range of a 32-bit integer");
+      Fail(path, BriefJson(j), "out of range of a 32-bit integer");
     return static_cast<int>(v);
   }
   State StateRow(const Json& j, const std::string& path) const {
@@ -282,7 +277,7 @@ Replan Reader::ParseReplan(const Json& j, const std::string& path, const Deploym
       const std::string apath = ppath + "." + id;
       HumanPrediction p;
       p.agent = d.FindAgent(id);
-      if (p.agent < 0) Fail(apath, Brief(pj), "no agent with this id in agents");
+      if (p.agent < 0) Fail(apath, BriefJson(pj), "no agent with this id in agents");
       Object(pj, apath);
       p.probs = Numbers(Required(pj, "probs", apath + ".probs"), apath + ".probs");
       const std::string mpath = apath + ".modes";
@@ -312,7 +307,7 @@ Replan Reader::ParseReplan(const Json& j, const std::string& path, const Deploym
 }
 
 Deployment Reader::ParseScene(const Json& doc) {
-  if (!doc.is_object()) Fail("(document)", Brief(doc), "must be a JSON object");
+  if (!doc.is_object()) Fail("(document)", BriefJson(doc), "must be a JSON object");
   // A format error names the scene too, when the document has a string id.
   if (const auto scene = doc.find("scene"); scene != doc.end() && scene->is_string())
     set_scene(scene->get<std::string>());
@@ -320,7 +315,7 @@ Deployment Reader::ParseScene(const Json& doc) {
   if (format == doc.end())
     Fail("format", "<missing>", fmt::format("must be \"{}\"", kDeploymentFormat));
   if (!format->is_string() || format->get<std::string>() != kDeploymentFormat)
-    Fail("format", Brief(*format), fmt::format("must be \"{}\"", kDeploymentFormat));
+    Fail("format", BriefJson(*format), fmt::format("must be \"{}\"", kDeploymentFormat));
 
   Deployment d;
   d.scene = String(Required(doc, "scene", "scene"), "scene");
@@ -346,7 +341,7 @@ Deployment Reader::ParseScene(const Json& doc) {
   for (const auto& [id, rows] : states.items()) {
     const std::string path = "states." + id;
     const int index = d.FindAgent(id);
-    if (index < 0) Fail(path, Brief(rows), "no agent with this id in agents");
+    if (index < 0) Fail(path, BriefJson(rows), "no agent with this id in agents");
     Array(rows, path);
     Agent& a = d.agents[index];
     a.rows.reserve(rows.size());

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "io/json_guard.h"
 
 namespace hindsight {
 namespace {
@@ -250,12 +251,13 @@ LongTable FromJson(std::string_view text, const std::string& source, bool steps)
   t.steps = steps;
   Json doc;
   try {
-    doc = Json::parse(text.begin(), text.end());
+    doc = Json::parse(text.begin(), text.end(), JsonDepthGuard(source));
   } catch (const Json::exception& e) {
     ThrowInvalid("{}: not valid JSON: {}", source, e.what());
   }
   const auto fail = [&](const std::string& path, const Json& v, const char* rule) {
-    ThrowInvalid("{}: {} = {}: {}", source, path, v.is_discarded() ? "<missing>" : v.dump(), rule);
+    ThrowInvalid("{}: {} = {}: {}", source, path, v.is_discarded() ? "<missing>" : BriefJson(v),
+                 rule);
   };
   const Json missing(Json::value_t::discarded);
   const auto get = [&](const Json& obj, const char* key) -> const Json& {

@@ -9,6 +9,7 @@
 #include <span>
 
 #include "core/error.h"
+#include "io/json_guard.h"
 #include "navstudy/names.h"
 #include "socialnav/kinematics.h"
 
@@ -25,7 +26,6 @@ constexpr double kWorldTolerance = 1e-6;      // a hand-written log may round th
 constexpr double kStartTolerance_m = 1e-6;    // the first human position vs the world's start
 constexpr double kRecomputeTolerance = 1e-9;  // relative, of min_distance_m and positions
 constexpr double kFractionTolerance = 1e-9;
-constexpr std::size_t kMaxValueChars = 60;
 
 constexpr internal::NameTable<DeploymentKind, 3> kKindNames{{{DeploymentKind::kCase, "case"},
                                                              {DeploymentKind::kRandom, "random"},
@@ -35,12 +35,6 @@ constexpr internal::NameTable<HumanGoal, 3> kGoalNames{
 
 bool Near(double a, double b, double tolerance) {
   return std::abs(a - b) <= tolerance * std::max(1.0, std::abs(b));
-}
-
-std::string Brief(const Json& j) {
-  std::string s = j.dump();
-  if (s.size() > kMaxValueChars) s = s.substr(0, kMaxValueChars - 3) + "...";
-  return s;
 }
 
 std::string HumanGoalName(HumanGoal g) { return std::string(socialnav::ToString(g)); }
@@ -100,7 +94,7 @@ class Reader {
 
   [[noreturn]] void Fail(const std::string& field, const Json* value, std::string_view rule) const {
     ThrowInvalid("{}: {}{} = {}: {}", source_, id_part_, field,
-                 value == nullptr ? "<missing>" : Brief(*value), rule);
+                 value == nullptr ? "<missing>" : BriefJson(*value), rule);
   }
   [[noreturn]] void FailRule(const std::string& rule) const {
     ThrowInvalid("{}: {}{}", source_, id_part_, rule);
@@ -474,7 +468,7 @@ SocialNavDeployment ParseDeploymentJson(std::string_view text, const std::string
   Reader r(source);
   Json j;
   try {
-    j = Json::parse(text);
+    j = Json::parse(text, JsonDepthGuard(source));
   } catch (const Json::parse_error& e) {
     ThrowInvalid("{}: not valid JSON (byte {}): {}", source, e.byte, e.what());
   }

@@ -329,6 +329,25 @@ TEST(ParseDeploymentJsonTest, RejectsNanAndInfinityLiteralsWithPositionAndScene)
               HasSubstr("demo.json: not valid JSON: parse error at line 1, column"));
 }
 
+// Regression (issue 14): a value nested 10⁵ deep under a checked field
+// killed import/score with SIGSEGV (the error message quoted it with a
+// recursive dump(), and the parser copied it recursively).
+TEST(ParseDeploymentJsonTest, RefusesDeepNestingWithOneLine) {
+  const std::string good = WriteDeploymentJson(SmallDeployment());
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  EXPECT_EQ(ParseError(deep),
+            "demo.json: JSON nested deeper than 64 levels: no hindsight format "
+            "nests that deep");
+  for (const std::string field : {"scene", "seed", "dt_s"}) {
+    Json j = Json::parse(good);
+    j[field] = nullptr;
+    std::string text = j.dump();
+    const std::string key = "\"" + field + "\":null";
+    text.replace(text.find(key), key.size(), "\"" + field + "\":" + deep);
+    EXPECT_THAT(ParseError(text), HasSubstr("JSON nested deeper than 64 levels")) << field;
+  }
+}
+
 TEST(ParseDeploymentJsonTest, RejectsTruncatedTextWithPosition) {
   const std::string text = WriteDeploymentJson(SmallDeployment());
   const std::string message = ParseError(text.substr(0, text.size() / 2));

@@ -92,6 +92,17 @@ TEST(ScoreFilesTest, FilesAreChosenByExtension) {
   EXPECT_THROW(ReadScoreTable(dir / "nonexistent-scores.csv"), IoError);
 }
 
+// Regression (issue 14): deep nesting in a scores JSON (its params) killed
+// mine/compare with SIGSEGV.
+TEST(ScoreFilesTest, RefusesDeeplyNestedJsonWithOneLine) {
+  std::string text = ScoreTableToJson(SmallTable());
+  const std::size_t params = text.find("\"params\":");
+  ASSERT_NE(params, std::string::npos);
+  text.insert(params, "\"deep\":" + std::string(100000, '[') + std::string(100000, ']') + ",");
+  EXPECT_EQ(ErrorOf([&] { ParseScoreTableJson(text, "s.json"); }),
+            "s.json: JSON nested deeper than 64 levels: no hindsight format nests that deep");
+}
+
 TEST(ScoreFilesTest, RejectsMalformedCsvNamingLineAndColumn) {
   const std::string good = ScoreTableToCsv(SmallTable());
   EXPECT_THAT(

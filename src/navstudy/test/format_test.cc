@@ -36,6 +36,14 @@ std::string ErrorAfter(const std::function<void(Json&)>& edit) {
   return ErrorOf([&] { ParseDeploymentJson(j.dump(), "x.json"); });
 }
 
+// Regression (issue 14): a value nested 10⁵ deep overflowed the stack.
+TEST(FormatTest, RefusesDeepNestingWithOneLine) {
+  std::string text = Json::parse(DeploymentToJson(CloseProximityCase())).dump();
+  text.insert(1, "\"deep\":" + std::string(100000, '[') + std::string(100000, ']') + ",");
+  EXPECT_EQ(ErrorOf([&] { ParseDeploymentJson(text, "x.json"); }),
+            "x.json: JSON nested deeper than 64 levels: no hindsight format nests that deep");
+}
+
 TEST(FormatTest, ADeploymentRoundTripsByteForByte) {
   const SocialNavDeployment& d = CloseProximityCase();
   EXPECT_EQ(ValidateDeployment(d), "");

@@ -1,0 +1,83 @@
+// Guards for reading JSON from outside (logs, score tables): a bound on
+// nesting while parsing, and values quoted in error messages within a
+// budget. Both exist because nlohmann recurses once per nesting level in
+// dump() and when an object's storage grows (ordered_json copies its
+// elements), so a hostile value nested 10⁵ deep overflowed the stack.
+#pragma once
+
+#include <cstddef>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+namespace hindsight {
+
+/// The deepest nesting a reader accepts; hindsight's own formats nest 8
+/// levels at most (a point of a prediction mode: document, replans, replan,
+/// predictions, prediction, modes, mode, point).
+inline constexpr int kMaxJsonDepth = 64;
+
+/// Throws InvalidInput "<source>: JSON nested deeper than 64 levels ..." when
+/// a parser callback reports a container at `depth` >= kMaxJsonDepth (the
+/// outermost value is at depth 0); call it from the callback given to
+/// nlohmann's parse (JsonDepthGuard makes one).
+inline void CheckJsonDepth(int depth, const std::string& source) {
+  if (depth >= kMaxJsonDepth)
+    ThrowInvalid("{}: JSON nested deeper than {} levels: no hindsight format nests that deep",
+                 source, kMaxJsonDepth);
+}
+
+/// A parser callback that keeps every value and refuses deep nesting.
+inline nlohmann::ordered_json::parser_callback_t JsonDepthGuard(std::string source) {
+  return [source = std::move(source)](int depth, nlohmann::ordered_json::parse_event_t event,
+                                      nlohmann::ordered_json&) {
+    using Event = nlohmann::ordered_json::parse_event_t;
+    if (event == Event::object_start || event == Event::array_start) CheckJsonDepth(depth, source);
+    return true;
+  };
+}
+
+/// The first `max_chars` characters of the value's compact JSON (what
+/// nlohmann's dump() writes), ending in "..." when the value is longer.
+/// Written without recursion and stopping once the budget is spent:
+/// dump() recurses once per nesting level, so a hostile input nested 10⁵
+/// deep overflowed the stack when an error message quoted it.
+inline std::string BriefJson(const nlohmann::ordered_json& value, std::size_t max_chars = 60) {
+  using Json = nlohmann::ordered_json;
+  std::string out;
+  struct Frame {
+    const Json* node;
+    Json::const_iterator next;
+  };
+  std::vector<Frame> stack;
+  auto full = [&] { return out.size() > max_chars; };
+  // Writes one value: a scalar whole, a container's opening bracket (its
+  // elements follow from the stack).
+  auto open = [&](const Json& j) {
+    if (j.is_array() || j.is_object()) {
+      out += j.is_array() ? '[' : '{';
+      stack.push_back({&j, j.cbegin()});
+    } else {
+      out += j.dump();  // a scalar: no recursion
+    }
+  };
+  open(value);
+  while (!stack.empty() && !full()) {
+    Frame& f = stack.back();
+    if (f.next == f.node->cend()) {
+      out += f.node->is_array() ? ']' : '}';
+      stack.pop_back();
+      continue;
+    }
+    if (f.next != f.node->cbegin()) out += ',';
+    const Json::const_iterator element = f.next++;
+    if (f.node->is_object()) out += Json(element.key()).dump() + ':';
+    open(*element);  // may invalidate f
+  }
+  if (out.size() > max_chars) out = out.substr(0, max_chars - 3) + "...";
+  return out;
+}
+
+}  // namespace hindsight
