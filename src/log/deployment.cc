@@ -49,25 +49,56 @@ class Checker {
     Finite(field, v);
     if (!(v > 0.0)) Fail(field, fmt::format("{}", v), "must be > 0");
   }
+  // Finite and |v| <= bound.
+  void Bounded(const std::string& field, double v, double bound) const {
+    Finite(field, v);
+    if (!(std::abs(v) <= bound))
+      Fail(field, fmt::format("{}", v), fmt::format("must be within ±{:g}", bound));
+  }
+  void Size(const std::string& field, double v) const {
+    Positive(field, v);
+    if (!(v <= LogLimits::kMaxSizeM))
+      Fail(field, fmt::format("{}", v), fmt::format("must be <= {:g} m", LogLimits::kMaxSizeM));
+  }
+  static bool InBounds(const State& s) {
+    using L = LogLimits;
+    return std::abs(s.x_m) <= L::kMaxCoordinateM && std::abs(s.y_m) <= L::kMaxCoordinateM &&
+           std::abs(s.heading_rad) <= L::kMaxHeadingRad && std::abs(s.speed_mps) <= L::kMaxSpeedMps;
+  }
+  static bool InBounds(const Point2& p) {
+    return std::abs(p.x_m) <= LogLimits::kMaxCoordinateM &&
+           std::abs(p.y_m) <= LogLimits::kMaxCoordinateM;
+  }
+  static constexpr std::string_view kStateBounds =
+      "must be 4 finite numbers: |x|, |y| <= 1e+07 m, |heading| <= 1e+06 rad, |speed| <= 1000 m/s";
+  static constexpr std::string_view kPointBounds = "must be 2 finite numbers: |x|, |y| <= 1e+07 m";
   // The field path is formatted only on failure: these run once per row of
-  // every array, on every scene read from a store.
+  // every array, on every scene read from a store. (A comparison with a
+  // bound is false for NaN: InBounds is also the finiteness check.)
   template <typename Field>
   void FiniteState(const Field& field, const State& s) const {
-    if (std::isfinite(s.x_m) && std::isfinite(s.y_m) && std::isfinite(s.heading_rad) &&
-        std::isfinite(s.speed_mps))
-      return;
+    if (InBounds(s)) return;
     Fail(field(), fmt::format("[{}, {}, {}, {}]", s.x_m, s.y_m, s.heading_rad, s.speed_mps),
-         "must be 4 finite numbers");
+         kStateBounds);
   }
   template <typename Field>
   void FinitePoint(const Field& field, const Point2& p) const {
-    if (std::isfinite(p.x_m) && std::isfinite(p.y_m)) return;
-    Fail(field(), fmt::format("[{}, {}]", p.x_m, p.y_m), "must be 2 finite numbers");
+    if (InBounds(p)) return;
+    Fail(field(), fmt::format("[{}, {}]", p.x_m, p.y_m), kPointBounds);
   }
 
   void Run() const {
     if (d_.scene.empty()) Fail("scene", "\"\"", "must be a non-empty string");
+    for (const char c : d_.scene)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)  // quoted escaped, without a prefix
+        throw InvalidInput(FieldErrorMessage(
+            source_, "", "scene", fmt::format("{:?}", d_.scene),
+            "must not contain control characters (line breaks, tabs): it is a key of every "
+            "table"));
     Positive("dt_s", d_.dt_s);
+    if (!(d_.dt_s >= LogLimits::kMinDtS && d_.dt_s <= LogLimits::kMaxDtS))
+      Fail("dt_s", fmt::format("{}", d_.dt_s),
+           fmt::format("must be in [{:g}, {:g}] s", LogLimits::kMinDtS, LogLimits::kMaxDtS));
     CheckMap();
     CheckAgents();
     CheckReward();
@@ -96,12 +127,15 @@ class Checker {
       if (lane.centerline.empty()) Fail(f + ".centerline", "[]", "must have at least 1 point");
       for (std::size_t p = 0; p < lane.centerline.size(); ++p)
         FinitePoint([&] { return fmt::format("{}.centerline[{}]", f, p); }, lane.centerline[p]);
-      Positive(f + ".width_m", lane.width_m);
+      Size(f + ".width_m", lane.width_m);
       if (lane.left) CheckLaneRef(f + ".left", *lane.left);
       if (lane.right) CheckLaneRef(f + ".right", *lane.right);
       for (std::size_t s = 0; s < lane.successors.size(); ++s)
         CheckLaneRef(fmt::format("{}.successors[{}]", f, s), lane.successors[s]);
-      if (lane.speed_limit_mps) Positive(f + ".speed_limit_mps", *lane.speed_limit_mps);
+      if (lane.speed_limit_mps) {
+        Positive(f + ".speed_limit_mps", *lane.speed_limit_mps);
+        Bounded(f + ".speed_limit_mps", *lane.speed_limit_mps, LogLimits::kMaxSpeedMps);
+      }
     }
   }
 
@@ -113,8 +147,8 @@ class Checker {
       const std::string f = fmt::format("agents[{}]", i);
       if (a.id.empty()) Fail(f + ".id", "\"\"", "must be a non-empty string");
       if (!ids.insert(a.id).second) Fail(f + ".id", Quote(a.id), "duplicate agent id");
-      Positive(f + ".length_m", a.size.length_m);
-      Positive(f + ".width_m", a.size.width_m);
+      Size(f + ".length_m", a.size.length_m);
+      Size(f + ".width_m", a.size.width_m);
       if (a.is_ego) ++num_ego;
       // A broken mask is a programming error of whoever built the model, but
       // it comes from outside this module, so it is reported, not aborted on.
@@ -137,7 +171,7 @@ class Checker {
     for (const auto& [name, value] : d_.reward.params) {
       if (!names.insert(name).second)
         Fail("reward.params." + name, fmt::format("{}", value), "duplicate parameter");
-      Finite("reward.params." + name, value);
+      Bounded("reward.params." + name, value, LogLimits::kMaxRewardParam);
     }
   }
 
@@ -220,8 +254,9 @@ class Checker {
     }
     if (rp.predicted_rewards)
       for (std::size_t i = 0; i < rp.predicted_rewards->size(); ++i)
-        if (!std::isfinite((*rp.predicted_rewards)[i]))
-          Finite(fmt::format("{}.predicted_rewards[{}]", f, i), (*rp.predicted_rewards)[i]);
+        if (!(std::abs((*rp.predicted_rewards)[i]) <= LogLimits::kMaxPredictedReward))
+          Bounded(fmt::format("{}.predicted_rewards[{}]", f, i), (*rp.predicted_rewards)[i],
+                  LogLimits::kMaxPredictedReward);
   }
 
   const Deployment& d_;

@@ -152,13 +152,29 @@ struct Deployment {
 /// 0 <= step < ego rows, ego observed at step, K >= 1, H >= 1, K*H finite
 /// candidate rows, executed in [0, K), predictions for non-ego agents, unique
 /// and in agents order, each >= 1 mode of exactly H rows with one finite
-/// probability >= 0 per mode, finite predicted_rewards.
+/// probability >= 0 per mode, finite predicted_rewards; every value within
+/// LogLimits; a scene id without control characters (line breaks, tabs).
 /// Valid (not errors): empty lanes, agents never observed (or with no rows),
 /// replans without predictions or predicted_rewards, horizons past the end of
 /// the log, unobserved rows of non-ego agents. Optional closed_loop names are
 /// unique and non-empty with finite values; provenance keys unique, non-empty. Whether
 /// `reward.name` is a registered reward is checked by the reward module, not here.
 void ValidateDeployment(const Deployment& d, const std::string& source);
+
+/// Bounds of the values a log may hold (docs/format.md "Limits"): far
+/// beyond any robot's world, and within what the reward's arithmetic takes,
+/// so that a log that validates is always scorable (no reward or choice
+/// probability overflows to ±inf or NaN).
+struct LogLimits {
+  static constexpr double kMaxCoordinateM = 1e7;       ///< |x|, |y|: 10 000 km, any projected map
+  static constexpr double kMaxHeadingRad = 1e6;        ///< |heading| (wrapped where used)
+  static constexpr double kMaxSpeedMps = 1e3;          ///< |speed|: 3 600 km/h
+  static constexpr double kMaxSizeM = 1e3;             ///< agent length and width, lane width
+  static constexpr double kMinDtS = 1e-4;              ///< dt_s: 10 kHz
+  static constexpr double kMaxDtS = 1e4;               ///< dt_s: under three hours a step
+  static constexpr double kMaxRewardParam = 1e6;       ///< |reward.params.*|
+  static constexpr double kMaxPredictedReward = 1e15;  ///< |predicted_rewards[*]|
+};
 
 /// Formats a field error in the house style (used by the parsers too):
 ///   "<source>: scene "<scene>": <field> = <value>: <rule>".

@@ -146,7 +146,7 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
 
   std::vector<StepValues> steps(d.replans.size());
   std::vector<TrfdResult> trfd_steps;
-  for (std::size_t t = 0; t < d.replans.size(); ++t) {
+  auto score_replan = [&](std::size_t t) {
     const Replan& r = d.replans[t];
     StepValues& v = steps[t];
     out.evaluations +=
@@ -174,6 +174,16 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
       if (const auto e = ReplanDisplacement(d, r, options.min_k)) {
         v.ade = e->ade_m, v.minade = e->min_ade_m, v.fde = e->fde_m, v.minfde = e->min_fde_m;
       }
+    }
+  };
+  for (std::size_t t = 0; t < d.replans.size(); ++t) {
+    try {
+      score_replan(t);
+    } catch (const InvalidInput& e) {
+      // A metric refusing this replan's numbers (validation bounds a log so
+      // that it should not): say where, like every other error.
+      throw InvalidInput(fmt::format("{}scene \"{}\": replans[{}]: {}",
+                                     origin.empty() ? "" : origin + ": ", d.scene, t, e.what()));
     }
   }
 

@@ -47,14 +47,16 @@ TEST(BriefJsonTest, DeepNestingCostsOnlyTheBudget) {
 }
 
 TEST(JsonDepthGuardTest, AcceptsUpToTheLimitAndRefusesDeeper) {
-  EXPECT_NO_THROW(Json::parse(Nested(kMaxJsonDepth), JsonDepthGuard("x.json")));
-  EXPECT_EQ(ErrorOf([] { Json::parse(Nested(kMaxJsonDepth + 1), JsonDepthGuard("x.json")); }),
+  EXPECT_NO_THROW(const Json j = Json::parse(Nested(kMaxJsonDepth), JsonDepthGuard("x.json")));
+  EXPECT_EQ(ErrorOf([] {
+              const Json j = Json::parse(Nested(kMaxJsonDepth + 1), JsonDepthGuard("x.json"));
+            }),
             "x.json: JSON nested deeper than 64 levels: no hindsight format nests that deep");
 }
 
 TEST(JsonDepthGuardTest, RefusesAHostileDepthWithoutCrashing) {
   const std::string text = R"({"a": )" + Nested(100000) + R"(, "b": 1})";
-  EXPECT_THAT(ErrorOf([&] { Json::parse(text, JsonDepthGuard("x.json")); }),
+  EXPECT_THAT(ErrorOf([&] { const Json j = Json::parse(text, JsonDepthGuard("x.json")); }),
               HasSubstr("nested deeper than 64 levels"));
 }
 

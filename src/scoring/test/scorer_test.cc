@@ -149,6 +149,24 @@ TEST(ScorerTest, HorizonPastTheEndAndUnobservedHumanAreScored) {
   EXPECT_NEAR(Column(s, MetricSet{}, "fde_avg"), 1.0, 1e-12);  // FDE at the last observed row h = 2
 }
 
+// Regression (issue 14): a reward that overflows (here a candidate speed of
+// 1e308, which validation now refuses, built in memory past it) failed the
+// whole run with "ChoiceProbabilities: ..." and no scene or replan.
+TEST(ScorerTest, AMetricFailureNamesTheSceneAndTheReplan) {
+  Deployment d = SmallScene();
+  d.replans[0].candidates[3].speed_mps = 1e308;
+  const std::string message = [&] {
+    try {
+      ScoreDeployment(d, ScoreOptions{}, "store.db");
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }();
+  EXPECT_THAT(message, HasSubstr("store.db: scene \"small\": replans[0]: "));
+  EXPECT_THAT(message, HasSubstr("expected finite rewards"));
+}
+
 TEST(ScorerTest, SceneWithoutReplansHasOnlyMissingValues) {
   Deployment d = SmallScene();
   d.replans.clear();
