@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "apps/hindsight/cli.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/progress.h"
@@ -159,15 +160,14 @@ void AddExportCommand(CLI::App& app) {
       const Deployment d = store.GetScene(ids[0]);
       WriteDeploymentFile(args->out, std::span(&d, 1));
     } else {
-      std::ofstream out(args->out, std::ios::binary | std::ios::trunc);
-      if (!out) ThrowIo("{}: cannot write", args->out);
+      AtomicFileWriter out(args->out);
       Progress progress("export", ids.size(), "scenes");
       for (const auto& id : ids) {
-        WriteDeploymentJsonLine(store.GetScene(id), out);
+        WriteDeploymentJsonLine(store.GetScene(id), out.stream());
         progress.Advance();
       }
       progress.Finish();
-      if (!out.flush()) ThrowIo("{}: write failed", args->out);
+      out.Commit();
     }
     std::fprintf(stderr, "export: wrote %zu scenes to %s\n", ids.size(), args->out.c_str());
   });

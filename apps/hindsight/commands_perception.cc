@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "apps/hindsight/cli.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "experiments/perception_study.h"
 #include "generative/sampler_registry.h"
@@ -54,13 +55,6 @@ std::string AsOptions(std::string why) {
     for (std::size_t at = why.find(field); at != std::string::npos; at = why.find(field, at))
       why.replace(at, field.size(), option);
   return why;
-}
-
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) ThrowIo("{}: cannot write", path);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  if (!out.flush()) ThrowIo("{}: write failed", path);
 }
 
 void PrintResult(const PerceptionStudyResult& r) {
@@ -176,7 +170,7 @@ void AddPerceptionCommand(CLI::App& app) {
     const ScoreTable table = PerceptionScoreTable(r);
     WriteScoreTable(table, args->out);
     if (!args->steps.empty()) WriteStepTable(PerceptionStepTable(r), table.params, args->steps);
-    if (!args->figure.empty()) WriteText(args->figure, RenderPerceptionFigure(r, figure));
+    if (!args->figure.empty()) WriteFileAtomically(args->figure, RenderPerceptionFigure(r, figure));
     if (!args->quiet) PrintResult(r);
     int unexpected = 0;
     for (const PerceptionConditionResult& c : r.conditions) unexpected += !c.as_expected;

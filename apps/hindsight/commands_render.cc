@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "apps/hindsight/cli.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "io/scene_sources.h"
 #include "io/store.h"
@@ -145,10 +146,7 @@ void AddRenderCommand(CLI::App& app) {
       what = fmt::format("the {} highest-GRM replans of scene {}",
                          std::min<std::size_t>(d.replans.size(), opt.strip_replans), d.scene);
     }
-    std::ofstream out(args->out, std::ios::binary | std::ios::trunc);
-    if (!out) ThrowIo("{}: cannot write", args->out);
-    out.write(document.data(), static_cast<std::streamsize>(document.size()));
-    if (!out.flush()) ThrowIo("{}: write failed", args->out);
+    WriteFileAtomically(args->out, document);
     std::fprintf(stderr, "render: wrote %s (%s, %.1f KiB)\n", args->out.c_str(), what.c_str(),
                  static_cast<double>(document.size()) / 1024.0);
   });

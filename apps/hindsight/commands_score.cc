@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "apps/hindsight/cli.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/scene_sources.h"
@@ -168,10 +169,9 @@ void AddMineCommand(CLI::App& app) {
     std::fprintf(stderr, "mine: %zu of %zu scored scenes by %s (--top %s)\n", mined.scenes.size(),
                  mined.num_scored, mined.column.c_str(), args->top.c_str());
     if (!args->out.empty()) {
-      std::ofstream out(args->out, std::ios::trunc);
-      if (!out) ThrowIo("{}: cannot write", args->out);
-      for (const MinedScene& m : mined.scenes) out << t.scenes[m.index] << '\n';
-      if (!out.flush()) ThrowIo("{}: write failed", args->out);
+      AtomicFileWriter out(args->out);
+      for (const MinedScene& m : mined.scenes) out.stream() << t.scenes[m.index] << '\n';
+      out.Commit();
     }
   });
 }

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "apps/hindsight/cli.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/progress.h"
@@ -427,10 +428,7 @@ void AddRender(CLI::App* parent) {
       panels.push_back({&deployments[i], &scores[i],
                         options.regret.likelihood == RegretLikelihood::kLogDensity});
     const std::string svg = RenderSocialNavSvg(panels, args->figure);
-    std::ofstream out(args->out, std::ios::binary | std::ios::trunc);
-    if (!out) ThrowIo("{}: cannot write", args->out);
-    out << svg;
-    if (!out.flush()) ThrowIo("{}: write failed", args->out);
+    WriteFileAtomically(args->out, svg);
     std::fprintf(stderr, "socialnav render: %zu deployment(s) to %s\n", deployments.size(),
                  args->out.c_str());
   });
@@ -453,10 +451,9 @@ void AddExport(CLI::App* parent) {
     const SocialNavStore store = SocialNavStore::Open(args->store, SocialNavStore::Mode::kReadOnly);
     // Read (and so validated) before anything is written.
     const std::vector<SocialNavDeployment> deployments = LoadDeployments(store, args->scenes);
-    std::ofstream out(args->out, std::ios::binary | std::ios::trunc);
-    if (!out) ThrowIo("{}: cannot write", args->out);
-    for (const SocialNavDeployment& d : deployments) out << store.GetJson(d.id) << '\n';
-    if (!out.flush()) ThrowIo("{}: write failed", args->out);
+    AtomicFileWriter out(args->out);
+    for (const SocialNavDeployment& d : deployments) out.stream() << store.GetJson(d.id) << '\n';
+    out.Commit();
     std::fprintf(stderr, "socialnav export: %zu deployment(s) to %s\n", deployments.size(),
                  args->out.c_str());
   });

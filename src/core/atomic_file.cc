@@ -8,37 +8,87 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "core/error.h"
 
 namespace hindsight {
 
-void WriteFileAtomically(const std::string& path, std::string_view text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) ThrowIo("{}: cannot write ({})", path, std::strerror(errno));
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
+// The stream's buffer writes to the temporary file's descriptor itself, so
+// that a failing write reports its own errno (ENOSPC) and the path.
+class AtomicFileWriter::Buffer : public std::streambuf {
+ public:
+  explicit Buffer(std::string path)
+      : path_(std::move(path)), tmp_(path_ + ".tmp." + std::to_string(::getpid())) {
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) ThrowIo("{}: cannot write ({})", path_, std::strerror(errno));
+    setp(data_, data_ + sizeof data_);
+    stream_.exceptions(std::ios::badbit);  // rethrows our IoError from a failed write
+  }
+  ~Buffer() override {
+    if (fd_ >= 0) ::close(fd_);
+    if (!committed_) ::unlink(tmp_.c_str());
+  }
+
+  std::ostream& stream() { return stream_; }
+
+  void Commit() {
+    if (committed_ || fd_ < 0) ThrowIo("{}: written already", path_);
+    Drain();
+    const int fd = std::exchange(fd_, -1);
+    // The data on disk before the rename makes it visible.
+    if (::fsync(fd) != 0) {
       const int err = errno;
       ::close(fd);
-      ::unlink(tmp.c_str());
-      ThrowIo("{}: cannot write ({})", path, std::strerror(err));
+      ThrowIo("{}: cannot write ({})", path_, std::strerror(err));
     }
-    done += static_cast<std::size_t>(n);
+    if (::close(fd) != 0) ThrowIo("{}: cannot write ({})", path_, std::strerror(errno));
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+      ThrowIo("{}: cannot rename the written file into place ({})", path_, std::strerror(errno));
+    committed_ = true;
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    ThrowIo("{}: cannot write ({})", path, std::strerror(err));
+
+ private:
+  int overflow(int c) override {
+    Drain();
+    if (c == traits_type::eof()) return traits_type::not_eof(c);
+    *pptr() = traits_type::to_char_type(c);
+    pbump(1);
+    return c;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    ThrowIo("{}: cannot rename the written file into place ({})", path, std::strerror(err));
+  int sync() override {
+    Drain();
+    return 0;
   }
+  void Drain() {
+    if (fd_ < 0) ThrowIo("{}: written already", path_);
+    const char* p = pbase();
+    while (p < pptr()) {
+      const ssize_t n = ::write(fd_, p, static_cast<std::size_t>(pptr() - p));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) ThrowIo("{}: cannot write ({})", path_, std::strerror(n < 0 ? errno : EIO));
+      p += n;
+    }
+    setp(data_, data_ + sizeof data_);
+  }
+
+  std::string path_, tmp_;
+  int fd_ = -1;
+  bool committed_ = false;
+  char data_[1 << 16];
+  std::ostream stream_{this};
+};
+
+AtomicFileWriter::AtomicFileWriter(std::string path)
+    : buffer_(std::make_unique<Buffer>(std::move(path))) {}
+AtomicFileWriter::~AtomicFileWriter() = default;
+std::ostream& AtomicFileWriter::stream() { return buffer_->stream(); }
+void AtomicFileWriter::Commit() { buffer_->Commit(); }
+
+void WriteFileAtomically(const std::string& path, std::string_view text) {
+  AtomicFileWriter out(path);
+  out.stream().write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.Commit();
 }
 
 std::string ReadWholeFile(const std::string& path) {

@@ -1,15 +1,42 @@
-// Whole-file writes that a kill cannot leave half done: the text goes to a
-// temporary file in the same folder ("<path>.tmp.<pid>"), is flushed and
-// fsync'ed, then renamed over `path` (atomic on POSIX file systems).
+// Files that a kill, a full disk or an error cannot leave half written: the
+// text goes to a temporary file in the same folder ("<path>.tmp.<pid>"), is
+// flushed and fsync'ed, then renamed over `path` (atomic on POSIX file
+// systems). Until then `path` keeps what it held before, or stays absent.
 #pragma once
 
+#include <memory>
+#include <ostream>
 #include <string>
 #include <string_view>
 
 namespace hindsight {
 
-/// Writes `text` to `path` atomically. Throws IoError naming the path (and
-/// removes the temporary file) when it cannot be written or renamed.
+/// A file written in pieces that appears whole or not at all. Write to
+/// stream(), then Commit(); an object destroyed without Commit() (an
+/// exception on the way) removes its temporary file and leaves `path` alone.
+/// A write that fails (a full disk) throws IoError "<path>: cannot write
+/// (<reason>)" from the stream operation itself. (After a kill -9 the
+/// temporary file may remain; `path` is still intact.)
+class AtomicFileWriter {
+ public:
+  /// Opens the temporary file; throws IoError naming `path` when it cannot.
+  explicit AtomicFileWriter(std::string path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  std::ostream& stream();
+  /// Writes what is buffered, fsyncs and renames the file into place;
+  /// throws IoError naming `path` when any of it fails. Once only.
+  void Commit();
+
+ private:
+  class Buffer;
+  std::unique_ptr<Buffer> buffer_;
+};
+
+/// Writes `text` to `path` atomically (an AtomicFileWriter). Throws IoError
+/// naming the path when it cannot be written or renamed.
 void WriteFileAtomically(const std::string& path, std::string_view text);
 
 /// The whole content of `path`. Throws IoError naming the path when it

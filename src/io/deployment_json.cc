@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "io/json_guard.h"
 
@@ -499,17 +500,15 @@ void WriteDeploymentFile(const std::filesystem::path& path, std::span<const Depl
   if (single && scenes.size() != 1)
     ThrowInvalid("{}: a .json file holds exactly one scene, got {} (use .jsonl)", path.string(),
                  scenes.size());
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) ThrowIo("{}: cannot open for writing: {}", path.string(), std::strerror(errno));
+  AtomicFileWriter file(path.string());
   for (const Deployment& d : scenes) {
     if (single) {
-      out << WriteDeploymentJson(d) << '\n';
+      file.stream() << WriteDeploymentJson(d) << '\n';
     } else {
-      WriteDeploymentJsonLine(d, out);
+      WriteDeploymentJsonLine(d, file.stream());
     }
   }
-  out.flush();
-  if (!out) ThrowIo("{}: write failed: {}", path.string(), std::strerror(errno));
+  file.Commit();
 }
 
 DeploymentFileReader::DeploymentFileReader(const std::filesystem::path& path)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "io/json_guard.h"
 
@@ -380,14 +381,6 @@ std::string ReadText(const std::filesystem::path& path) {
   return s.str();
 }
 
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) ThrowIo("{}: cannot open for writing: {}", path.string(), std::strerror(errno));
-  out << text;
-  out.flush();
-  if (!out) ThrowIo("{}: write failed: {}", path.string(), std::strerror(errno));
-}
-
 std::string Serialize(const LongTable& t, FileKind kind) {
   return kind == FileKind::kCsv ? ToCsv(t) : ToJson(t).dump() + "\n";
 }
@@ -425,14 +418,14 @@ StepTable ParseStepTableJson(std::string_view text, const std::string& source,
 }
 
 void WriteScoreTable(const ScoreTable& table, const std::filesystem::path& path) {
-  WriteText(path, Serialize(Long(table), KindOf(path)));
+  WriteFileAtomically(path.string(), Serialize(Long(table), KindOf(path)));
 }
 ScoreTable ReadScoreTable(const std::filesystem::path& path) {
   return ToScores(Deserialize(path, false));
 }
 void WriteStepTable(const StepTable& table, const ScoreParams& params,
                     const std::filesystem::path& path) {
-  WriteText(path, Serialize(Long(table, params), KindOf(path)));
+  WriteFileAtomically(path.string(), Serialize(Long(table, params), KindOf(path)));
 }
 StepTable ReadStepTable(const std::filesystem::path& path, ScoreParams* params) {
   return ToSteps(Deserialize(path, true), params);

@@ -31,6 +31,32 @@ TEST(AtomicFileTest, WritesAndReplacesWholeFiles) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 14: an output that fails half way (a full disk, an error while its
+// content is produced) must not leave a truncated file over a good one.
+TEST(AtomicFileTest, AWriterGivenUpLeavesThePreviousFileAndNoTemporary) {
+  const auto dir = TempDir();
+  const std::string path = (dir / "scores.csv").string();
+  WriteFileAtomically(path, "the good table\n");
+  {
+    AtomicFileWriter out(path);
+    out.stream() << "half of a new tab";
+    // destroyed without Commit(), as when the code producing it throws
+  }
+  EXPECT_EQ(ReadWholeFile(path), "the good table\n");
+  {
+    AtomicFileWriter out(path);
+    out.stream() << "first part, ";
+    out.stream() << "second part";
+    out.Commit();
+    EXPECT_THROW(out.Commit(), IoError);  // once only
+  }
+  EXPECT_EQ(ReadWholeFile(path), "first part, second part");
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(AtomicFileTest, MissingFolderIsAnIoErrorNamingThePath) {
   try {
     WriteFileAtomically("/nonexistent-folder-hindsight/x.txt", "x");
