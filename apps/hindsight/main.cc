@@ -1,8 +1,12 @@
 // hindsight: find the prediction errors that hurt the robot.
 // Parses the command line and turns every error into one line and an exit code.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <new>
 
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
@@ -10,8 +14,26 @@
 #include "learned/learned_predictor.h"
 #include "socialnav/register.h"
 
+namespace {
+
+// Out of memory anywhere: one line and exit 1, not an abort. (nlohmann's
+// parser copies values inside noexcept code, so a std::bad_alloc there would
+// terminate the process; a new-handler runs before any exception exists.)
+// Outputs are atomic and stores transactional, so exiting here loses nothing
+// that was committed.
+void OutOfMemory() {
+  static constexpr char kMessage[] =
+      "hindsight: error: out of memory (an input too large for this machine's memory or its "
+      "memory limit)\n";
+  [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+  std::_Exit(hindsight::cli::kIoError);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace hindsight;
+  std::set_new_handler(OutOfMemory);
   CLI::App app{
       "hindsight: finds the moments in a robot's deployment logs where a trajectory-prediction\n"
       "error changed what the robot should have done (regret, \"Not All Errors Are Made Equal\",\n"

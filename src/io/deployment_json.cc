@@ -547,6 +547,9 @@ bool DeploymentFileReader::Next(Deployment* out) {
     return true;
   }
   if (in_.bad()) ThrowIo("{}: read failed after line {}", path_, line_number_);
+  if (layout_ == Layout::kUnknown)  // not one scene: surely not what was meant
+    ThrowInvalid("{}: no scene in the file ({}): a .json holds one scene, a .jsonl one a line",
+                 path_, line_number_ == 0 ? "it is empty" : "only blank lines");
   layout_ = Layout::kDone;
   return false;
 }

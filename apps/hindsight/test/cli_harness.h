@@ -96,13 +96,15 @@ inline std::string SourcePath(const std::string& relative) {
 
 /// Runs `hindsight args...` in `dir` with stdin from /dev/null and stdout /
 /// stderr redirected to files there (so stderr is never a terminal), with
-/// the environment variables `env` ("NAME=value") added.
+/// the environment variables `env` ("NAME=value") added, and under
+/// `wrapper` (a command line that runs the rest, e.g. "prlimit --as=N").
 inline RunResult RunIn(const fs::path& dir, const std::vector<std::string>& args,
-                       const std::vector<std::string>& env = {}) {
+                       const std::vector<std::string>& env = {}, const std::string& wrapper = "") {
   const fs::path out = dir / ".stdout", err = dir / ".stderr";
   std::string command = "cd " + ShellQuote(dir.string()) + " && ";
   if (!env.empty()) command += "env";
   for (const auto& e : env) command += " " + ShellQuote(e);
+  if (!wrapper.empty()) command += " " + wrapper;
   command += " " + ShellQuote(HINDSIGHT_CLI);
   for (const auto& a : args) command += " " + ShellQuote(a);
   command += " </dev/null >" + ShellQuote(out.string()) + " 2>" + ShellQuote(err.string());

@@ -225,6 +225,22 @@ TEST_F(CliTest, ExampleStoreResumes) {
   EXPECT_TRUE(RunOk({"export", "s.db"}).out == RunOk({"export", "fresh.db"}).out);
 }
 
+// Regression (issue 14): out of memory aborted with "terminate called ...
+// std::bad_alloc" (exit 134) from inside the JSON parser. A 39 MB scene
+// parsed under a 100 MiB address-space limit (prlimit, util-linux).
+TEST_F(CliTest, OutOfMemoryIsOneLineAndExitOne) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves far more address space than the limit";
+#else
+  if (std::system("command -v prlimit >/dev/null 2>&1") != 0) GTEST_SKIP() << "no prlimit(1)";
+  RunOk({"example", "--out", "big.json", "--scenes", "1", "--candidates", "400", "--horizon", "30",
+         "--humans", "12", "--duration", "19.9"});
+  const RunResult r =
+      RunIn(dir_, {"score", "big.json", "--threads", "1", "--quiet"}, {}, "prlimit --as=104857600");
+  ExpectOneLineError(r, kIoError, {"out of memory"});
+#endif
+}
+
 TEST_F(CliTest, FailedImportLeavesTheStoreUntouched) {
   RunOk({"example", "--out", "s.db", "--scenes", "3"});
   const std::string before_bytes = ReadFile(Path("s.db"));

@@ -427,10 +427,18 @@ TEST(DeploymentFileReaderTest, MissingFileIsAnIoError) {
   EXPECT_THROW(DeploymentFileReader("/nonexistent/scenes.jsonl"), IoError);
 }
 
-TEST(DeploymentFileReaderTest, EmptyFileHoldsNoScenes) {
+// Issue 14: a 0-byte .json imported as "0 scenes added" and created an
+// empty store; a file without a scene is an error.
+TEST(DeploymentFileReaderTest, AFileWithoutASceneIsRefused) {
   const auto path = TempPath("empty.jsonl");
-  WriteText(path, "\n");
-  EXPECT_TRUE(ReadDeploymentFile(path).empty());
+  WriteText(path, "\n  \n");
+  EXPECT_EQ(ErrorOf([&] { ReadDeploymentFile(path); }),
+            path.string() +
+                ": no scene in the file (only blank lines): a .json holds one scene, a .jsonl one "
+                "a line");
+  WriteText(path, "");
+  EXPECT_THAT(ErrorOf([&] { ReadDeploymentFile(path); }),
+              HasSubstr("no scene in the file (it is empty)"));
   std::filesystem::remove(path);
 }
 

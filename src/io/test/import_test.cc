@@ -186,12 +186,11 @@ TEST_F(ImportTest, InputChangedBetweenThePassesIsAnIoError) {
               HasSubstr("2 scenes checked, 1 found"));
 }
 
-TEST_F(ImportTest, EmptyInputAddsNothing) {
+TEST_F(ImportTest, AnEmptyInputIsRefusedAndAddsNothing) {
   const auto path = dir_ / "empty.jsonl";
   std::ofstream(path) << "\n";
-  const ImportSummary s = ImportFiles({path.string()}, store_, false, {});
-  EXPECT_EQ(s.added + s.skipped + s.replaced, 0u);
-  EXPECT_TRUE(StoredIds().empty());
+  EXPECT_THROW(ImportFiles({path.string()}, store_, false, {}), InvalidInput);
+  EXPECT_FALSE(std::filesystem::exists(store_)) << "no empty store is created";
 }
 
 }  // namespace
