@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string_view>
 
 #include "core/error.h"
 
@@ -47,6 +48,22 @@ void AddPrecisionFlags(CLI::App* cmd, RewardPrecision* precision) {
       "--reference", [precision] { *precision = RewardPrecision::kReference; },
       "Rewards by the slow float64 reference evaluation (no skipping; the oracle)");
   exact->excludes(reference);
+}
+
+CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string& help) {
+  static const CLI::Validator kSeed(
+      [](std::string& text) -> std::string {
+        constexpr std::string_view kMax = "18446744073709551615";  // 2^64 - 1
+        const bool digits =
+            !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        const std::size_t first = text.find_first_not_of('0');  // leading zeros do not count
+        const std::string_view v =
+            first == std::string::npos ? "0" : std::string_view(text).substr(first);
+        if (digits && (v.size() < kMax.size() || (v.size() == kMax.size() && v <= kMax))) return {};
+        return fmt::format("got '{}'; use an integer in [0, {}]", text, kMax);
+      },
+      "SEED");
+  return cmd->add_option("--seed", *seed, help)->check(kSeed)->capture_default_str();
 }
 
 std::string Cell(double value, int digits) {

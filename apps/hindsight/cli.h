@@ -4,6 +4,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -47,6 +48,11 @@ void CheckOutputExtension(const std::string& option, const std::string& path,
 /// reference) to `cmd`, each setting `*precision`; without either the
 /// rewards come from the float32 kernel.
 void AddPrecisionFlags(CLI::App* cmd, RewardPrecision* precision);
+
+/// Adds --seed to `cmd`, read into `*seed`: a decimal integer in
+/// [0, 2^64 - 1], anything else (a sign, a fraction, 2^64) a usage error.
+/// (CLI11 alone would wrap -1 and saturate 2^64 to 2^64 - 1 silently.)
+CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string& help);
 
 /// Prints a table with a header row and right-aligned columns to stdout.
 void PrintTable(const std::vector<std::string>& header,

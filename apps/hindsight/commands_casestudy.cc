@@ -32,7 +32,7 @@ void AddCaseStudyCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "Folder for every artefact and the tables")->required();
   cmd->add_option("--scenes", o.scenes, "Scenes in the deployment suite (N)")
       ->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Suite seed")->capture_default_str();
+  AddSeedOption(cmd, &o.seed, "Suite seed");
   cmd->add_option("--suite", o.suite, "Scenario suite")->capture_default_str();
   cmd->add_option("--behavior", o.behavior,
                   "Driver behaviour of the deployment (deployment-hard: the harder shift)")

@@ -42,11 +42,13 @@ void AddExampleCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--horizon", o.horizon, "Planning horizon, steps (H)")->capture_default_str();
   cmd->add_option("--humans", o.humans, "Human vehicles per scene")->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Seed; scene i uses seed + i")->capture_default_str();
+  AddSeedOption(cmd, &o.seed, "Seed; scene i uses seed + i");
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
   cmd->callback([args] {
     const ExampleOptions& opt = args->options;
+    if (args->threads < 0)
+      throw UsageError(fmt::format("example: --threads {}: must be >= 0", args->threads));
     if (const auto why = opt.Validate(); !why.empty()) throw UsageError("example: " + why);
     const bool to_store = !(args->out.ends_with(".jsonl") || args->out.ends_with(".json"));
     if (args->out.ends_with(".json") && opt.scenes != 1) {

@@ -37,9 +37,8 @@ void AddCommonOptions(CLI::App* cmd, CommonArgs* common, TrainLoopOptions* loop)
   cmd->add_option("--out", common->out, "Checkpoint to write (.pt)")->required();
   cmd->add_option("--demos", common->demos, "Training demonstrations to generate")
       ->capture_default_str();
-  cmd->add_option("--seed", loop->seed,
-                  "Seed of the demonstrations, the initial weights and the shuffling")
-      ->capture_default_str();
+  AddSeedOption(cmd, &loop->seed,
+                "Seed of the demonstrations, the initial weights and the shuffling");
   cmd->add_option("--epochs", loop->epochs, "Training epochs")->capture_default_str();
   cmd->add_option("--batch", loop->batch_size, "Demonstrations per Adam step")
       ->capture_default_str();

@@ -161,8 +161,7 @@ void AddTrainPredictorCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--lr", args->options.lr, "Adam learning rate (cosine-decayed to 10 %)")
       ->capture_default_str();
-  cmd->add_option("--seed", args->options.seed, "Seed of the initial weights and the shuffling")
-      ->capture_default_str();
+  AddSeedOption(cmd, &args->options.seed, "Seed of the initial weights and the shuffling");
   cmd->add_option("--loss", args->loss, "Loss terms: pred[,div][,ec]")->capture_default_str();
   cmd->add_option("--val-fraction", args->val_fraction,
                   "Fraction of scenes held out for validation")
@@ -294,7 +293,7 @@ void AddFineTuneCommand(CLI::App& app) {
   cmd->add_option("--batch-size", args->options.batch_size, "Scenes per batch")
       ->capture_default_str();
   cmd->add_option("--loss", args->loss, "Loss terms: pred[,div][,ec]")->capture_default_str();
-  cmd->add_option("--seed", args->options.seed, "Shuffling seed")->capture_default_str();
+  AddSeedOption(cmd, &args->options.seed, "Shuffling seed");
   cmd->add_option("--val-data", args->val_data,
                   "Store whose every scene is reported each epoch (e.g. source validation)");
   cmd->add_option("--threads", args->options.threads, "Workers for reading and featurising")

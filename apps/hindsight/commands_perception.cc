@@ -112,8 +112,7 @@ void AddPerceptionCommand(CLI::App& app) {
   cmd->add_option("--samples", args->options.samples,
                   "Samples per deployment under the reading, and again under the truth")
       ->capture_default_str();
-  cmd->add_option("--seed", args->options.seed, "Seed of every sample stream")
-      ->capture_default_str();
+  AddSeedOption(cmd, &args->options.seed, "Seed of every sample stream");
   cmd->add_option("--delta", args->options.regret.box_half_width, "Box half width δ, rad")
       ->capture_default_str();
   cmd->add_option("--bandwidth", args->bandwidth,

@@ -49,8 +49,7 @@ void AddSimulateCommand(CLI::App& app) {
                   "Scenario suite: default (every template in turn) or one template")
       ->capture_default_str();
   cmd->add_option("--scenes", args->suite.scenes, "Number of scenes")->capture_default_str();
-  cmd->add_option("--seed", args->suite.seed, "Suite seed (scene i uses a seed derived from it)")
-      ->capture_default_str();
+  AddSeedOption(cmd, &args->suite.seed, "Suite seed (scene i uses a seed derived from it)");
   cmd->add_option("--behavior", args->suite.behavior,
                   "Driver behaviour distribution: deployment (shifted) or source")
       ->capture_default_str();

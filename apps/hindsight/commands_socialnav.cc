@@ -239,8 +239,7 @@ void AddSimulate(CLI::App* parent) {
                   "g^R of random and real deployments: 0, 1, alternate or uniform\n"
                   "(default: uniform for --random, alternate for --tracks)")
       ->check(CLI::IsMember({"0", "1", "alternate", "uniform"}));
-  cmd->add_option("--seed", args->seed, "Study seed (every deployment's seed derives from it)")
-      ->capture_default_str();
+  AddSeedOption(cmd, &args->seed, "Study seed (every deployment's seed derives from it)");
   cmd->add_option("--samples", args->samples, "Planner samples per deployment")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

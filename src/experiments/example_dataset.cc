@@ -106,6 +106,8 @@ std::string ExampleOptions::Validate() const {
   if (scenes < 1) return fmt::format("scenes = {}: must be >= 1", scenes);
   if (!(dt_s > 0)) return fmt::format("dt_s = {}: must be > 0", dt_s);
   if (!(duration_s >= dt_s)) return fmt::format("duration_s = {}: must be >= dt_s", duration_s);
+  if (!(duration_s <= 3600.0))
+    return fmt::format("duration_s = {}: must be at most 3600 (an hour a scene)", duration_s);
   if (replan_every_steps < 1)
     return fmt::format("replan_every_steps = {}: must be >= 1", replan_every_steps);
   if (candidates < 1) return fmt::format("candidates = {}: must be >= 1", candidates);

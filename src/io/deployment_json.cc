@@ -168,6 +168,10 @@ class Reader {
     return v;
   }
   std::int64_t Integer(const Json& j, const std::string& path) const {
+    // An integer literal beyond 64 bits (-2^63 - 1) reaches us as a float.
+    if (j.is_number_float() && std::abs(j.get<double>()) >= 0x1p63 &&
+        std::floor(j.get<double>()) == j.get<double>())
+      Fail(path, BriefJson(j), "must fit in a signed 64-bit integer");
     if (!j.is_number_integer()) Fail(path, BriefJson(j), "must be an integer");
     if (j.is_number_unsigned() &&
         j.get<std::uint64_t>() >

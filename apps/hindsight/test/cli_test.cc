@@ -444,6 +444,19 @@ TEST_F(CliTest, BadOptionValuesAreUsageErrors) {
                      {"scores.txt", ".csv or .json"});
   ExpectOneLineError(Run({"example", "--out", "x.db", "--candidates", "0"}), kUsageError,
                      {"candidates = 0"});
+  // Issue 14: these were accepted (a seed wrapped or saturated to 2^64 - 1,
+  // an infinite duration wrote one-row scenes).
+  for (const std::string seed : {"18446744073709551616", "1e23", "-1", "2.5", ""}) {
+    SCOPED_TRACE("--seed " + seed);
+    ExpectOneLineError(Run({"example", "--out", "x.db", "--seed", seed}), kUsageError,
+                       {"--seed: got '" + seed + "'; use an integer in [0, 18446744073709551615]"});
+    ExpectOneLineError(Run({"simulate", "--out", "x.db", "--seed", seed}), kUsageError,
+                       {"--seed: got '" + seed + "'"});
+  }
+  ExpectOneLineError(Run({"example", "--out", "x.db", "--threads", "-1"}), kUsageError,
+                     {"--threads -1: must be >= 0"});
+  ExpectOneLineError(Run({"example", "--out", "x.db", "--duration", "inf"}), kUsageError,
+                     {"duration_s = inf"});
   EXPECT_FALSE(fs::exists(Path("x.db")));
 
   RunOk({"score", scene, "--out", "scores.csv", "--quiet"});

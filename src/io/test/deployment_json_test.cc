@@ -220,6 +220,8 @@ INSTANTIATE_TEST_SUITE_P(
                     {"replans[0].predicted_rewards[0] = -1e+200: must be within ±1e+15"}},
         BadJsonCase{"SceneWithALineBreak", [](Json& j) { j["scene"] = "truck\n0007"; },
                     {"demo.json: scene = \"truck\\n0007\": must not contain control characters"}},
+        BadJsonCase{"SeedBelowInt64", [](Json& j) { j["seed"] = -9223372036854775809.0; },
+                    {"seed = -9.223372036854776e+18: must fit in a signed 64-bit integer"}},
         BadJsonCase{"StringForNumber", [](Json& j) { j["dt_s"] = "0.1"; },
                     {"dt_s = \"0.1\": must be a number"}},
         BadJsonCase{"StringInStateRow", [](Json& j) { j["states"]["a1"][2][1] = "north"; },
