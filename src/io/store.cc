@@ -127,6 +127,11 @@ struct DeploymentStore::Impl {
   // SQLite or is corrupt is InvalidInput (the content is bad), the rest IoError.
   [[noreturn]] void Fail(int rc, std::string_view what) const {
     const char* message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+    if (rc == SQLITE_READONLY_ROLLBACK)
+      ThrowIo(
+          "{}: a write was interrupted (a killed import or simulate) and its journal ({}-journal) "
+          "must be rolled back, which needs write access to the store's file and folder",
+          path, path);
     switch (rc & 0xff) {
       case SQLITE_NOTADB:
         ThrowInvalid("{}: not a hindsight store ({})", path, message);
@@ -292,6 +297,37 @@ void DeploymentStore::Impl::CheckIsStore() const {
   if (format != kStoreFormat)
     ThrowInvalid("{}: not a hindsight store (format = '{}', expected '{}')", path, format,
                  kStoreFormat);
+
+  // A store written by a newer hindsight: its scenes are in a format this
+  // build does not know, and appending to it would mix two versions.
+  rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'deployment_format'", -1, &s,
+                          nullptr);
+  if (rc != SQLITE_OK) Fail(rc, "reading the meta table");
+  rc = sqlite3_step(s);
+  if (rc == SQLITE_ROW) {
+    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+    const std::string scenes =
+        text == nullptr ? "NULL"
+                        : std::string(text, static_cast<std::size_t>(sqlite3_column_bytes(s, 0)));
+    sqlite3_finalize(s);
+    if (scenes != kDeploymentFormat)
+      ThrowInvalid(
+          "{}: its scenes are '{}', this hindsight reads and writes '{}' (a newer version wrote "
+          "the store?)",
+          path, scenes, kDeploymentFormat);
+  } else {
+    sqlite3_finalize(s);
+    if (rc != SQLITE_DONE) Fail(rc, "reading the meta table");
+  }
+  rc = sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &s, nullptr);
+  std::int64_t user_version = 0;
+  if (rc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) user_version = sqlite3_column_int64(s, 0);
+  sqlite3_finalize(s);
+  if (user_version != 0)
+    ThrowInvalid(
+        "{}: user_version = {}: this hindsight writes 0 (a newer version, or another program, "
+        "wrote the store)",
+        path, user_version);
 
   // A truncated file: the header promises more pages than the file holds.
   std::int64_t page_count = 0, page_size = 0;
@@ -510,6 +546,27 @@ void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) 
   }
 }
 
+namespace {
+
+// A writer killed inside a transaction leaves a hot journal, which only a
+// connection that may write rolls back: a read-only one fails with
+// SQLITE_READONLY_ROLLBACK. So a reader first lets a short-lived read-write
+// connection roll it back (its first read does), where the file is
+// writable; where it is not, the read-only open reports it (Impl::Fail).
+void RollBackHotJournal(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::file_size(path + "-journal", ec) == 0 || ec) return;
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr) ==
+      SQLITE_OK) {
+    sqlite3_busy_timeout(db, 10000);
+    sqlite3_exec(db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
+  }
+  sqlite3_close(db);
+}
+
+}  // namespace
+
 DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mode) {
   auto impl = std::make_unique<Impl>();
   impl->path = path.string();
@@ -519,6 +576,7 @@ DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mo
     ThrowIo("{}: no such store file", impl->path);
   if (std::filesystem::is_directory(path, ec))
     ThrowIo("{}: is a directory, not a store file", impl->path);
+  if (impl->read_only) RollBackHotJournal(impl->path);
   int flags = SQLITE_OPEN_NOMUTEX;
   flags |= impl->read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   if (mode == Mode::kCreate) flags |= SQLITE_OPEN_CREATE;

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -83,6 +84,53 @@ TEST_F(StoreTest, ReadsAStoreWrittenBeforeSceneInfoExisted) {
   with.closed_loop = {{"progress_m", 12.5}};
   store.PutScene(with, /*replace=*/true);
   EXPECT_EQ(store.GetScene(d.scene), with);
+}
+
+// Issue 14: after a writer was killed inside a transaction, readers said
+// "attempt to write a readonly database" until a writer opened the store.
+TEST_F(StoreTest, AReaderRollsBackTheJournalOfAKilledWriter) {
+  const Deployment d = SmallDeployment("kept");
+  DeploymentStore::Open(path_, Mode::kCreate).PutScene(d);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // a writer that dies with its transaction half on disk
+    sqlite3* db = nullptr;
+    if (sqlite3_open(path_.c_str(), &db) != SQLITE_OK) _exit(2);
+    sqlite3_exec(db, "PRAGMA cache_size = 1; BEGIN IMMEDIATE; CREATE TABLE filler(x BLOB)", nullptr,
+                 nullptr, nullptr);
+    for (int i = 0; i < 200; ++i)  // more pages than the cache: they spill into the file
+      sqlite3_exec(db, "INSERT INTO filler VALUES (zeroblob(4000))", nullptr, nullptr, nullptr);
+    _exit(0);  // no commit, no rollback, no close
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  ASSERT_GT(std::filesystem::file_size(path_.string() + "-journal"), 0u) << "no hot journal";
+  const DeploymentStore store = DeploymentStore::Open(path_, Mode::kReadOnly);
+  EXPECT_EQ(store.SceneIds(), std::vector<std::string>{"kept"});
+  EXPECT_EQ(store.GetScene("kept"), d);
+  EXPECT_FALSE(std::filesystem::exists(path_.string() + "-journal"));
+}
+
+// Issue 14: a store of a newer format version was opened and appended to.
+TEST_F(StoreTest, AStoreOfANewerVersionIsRefused) {
+  DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment());
+  auto run_sql = [&](const char* sql) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  };
+  run_sql("UPDATE meta SET value = 'hindsight.deployment/2' WHERE key = 'deployment_format'");
+  for (const Mode mode : {Mode::kReadOnly, Mode::kReadWrite, Mode::kCreate})
+    EXPECT_EQ(ErrorOf([&] { DeploymentStore::Open(path_, mode); }),
+              path_.string() +
+                  ": its scenes are 'hindsight.deployment/2', this hindsight reads and writes "
+                  "'hindsight.deployment/1' (a newer version wrote the store?)");
+  run_sql("UPDATE meta SET value = 'hindsight.deployment/1' WHERE key = 'deployment_format'");
+  run_sql("PRAGMA user_version = 99");
+  EXPECT_THAT(ErrorOf([&] { DeploymentStore::Open(path_, Mode::kReadWrite); }),
+              HasSubstr("user_version = 99: this hindsight writes 0"));
 }
 
 TEST_F(StoreTest, JsonToStoreToJsonIsByteIdentical) {
