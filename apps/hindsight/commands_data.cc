@@ -72,8 +72,8 @@ void AddExampleCommand(CLI::App& app) {
           if (!present[i]) batch[i] = MakeExampleScene(opt, first + static_cast<int>(i));
         });
         for (auto& d : batch) {
-          if (d)
-            store.PutScene(*d), ++written;
+          if (d && store.PutSceneIfAbsent(*d))  // another example run may have stored it since
+            ++written;
           else
             ++skipped;
           progress.Advance();

@@ -42,12 +42,11 @@ ImportSummary WriteImport(const ImportPlan& plan, const std::string& store_path,
                 next < plan.scenes.size() ? "scene \"" + plan.scenes[next].id + "\""
                                           : "no more scenes");
       ++next;
-      if (!store.HasScene(d.scene)) {
-        store.PutScene(d);
-        ++summary.added;
-      } else if (replace) {
+      if (replace) {
+        (store.HasScene(d.scene) ? summary.replaced : summary.added) += 1;
         store.PutScene(d, /*replace=*/true);
-        ++summary.replaced;
+      } else if (store.PutSceneIfAbsent(d)) {  // race-free next to another import
+        ++summary.added;
       } else {
         ++summary.skipped;
       }

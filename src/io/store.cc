@@ -586,6 +586,13 @@ DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mo
   sqlite3_busy_timeout(impl->db, 10000);  // wait for another connection's write
 
   if (mode == Mode::kCreate) {
+    // page_size must be set before the first table exists (no effect on a
+    // store that exists). The count and the schema share one write
+    // transaction: two processes creating one store at once (two imports)
+    // create it once.
+    impl->Exec(fmt::format("PRAGMA page_size = {}", kPageSizeBytes).c_str(), "creating");
+    impl->Exec("PRAGMA journal_mode = DELETE", "creating");
+    Impl::Transaction create(*impl, "BEGIN IMMEDIATE");
     sqlite3_stmt* s = nullptr;
     std::int64_t num_objects = -1;
     const int prc =
@@ -594,18 +601,14 @@ DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mo
     sqlite3_finalize(s);
     if (prc != SQLITE_OK) impl->Fail(prc, "opening");
     if (num_objects == 0) {
-      // page_size must be set before the first table exists.
-      impl->Exec(fmt::format("PRAGMA page_size = {}", kPageSizeBytes).c_str(), "creating");
-      impl->Exec("PRAGMA journal_mode = DELETE", "creating");
-      Impl::Transaction create(*impl, "BEGIN IMMEDIATE");
       impl->Exec(kSchema, "creating the schema");
       impl->Exec(fmt::format("INSERT INTO meta VALUES ('format', '{}'), "
                              "('deployment_format', '{}')",
                              kStoreFormat, kDeploymentFormat)
                      .c_str(),
                  "creating the schema");
-      create.Commit();
     }
+    create.Commit();
   }
   impl->CheckIsStore();
   if (!impl->read_only) {
@@ -640,13 +643,22 @@ bool DeploymentStore::HasScene(const std::string& id) const {
 }
 
 void DeploymentStore::PutScene(const Deployment& d, bool replace) {
+  Put(d, replace, /*skip_if_stored=*/false);
+}
+
+bool DeploymentStore::PutSceneIfAbsent(const Deployment& d) {
+  return Put(d, /*replace=*/false, /*skip_if_stored=*/true);
+}
+
+bool DeploymentStore::Put(const Deployment& d, bool replace, bool skip_if_stored) {
   if (impl_->read_only)
     ThrowIo("{}: cannot store scene \"{}\": the store is open read-only", impl_->path, d.scene);
   ValidateDeployment(d, impl_->path);
   Impl::Transaction write(*impl_, "BEGIN IMMEDIATE");
   std::optional<std::int64_t> scene = impl_->FindScene(d.scene, nullptr);
+  if (scene && skip_if_stored) return false;  // the transaction rolls back, writing nothing
   if (scene && !replace)
-    ThrowInvalid("{}: scene \"{}\" is already stored (put it with replace to overwrite)",
+    ThrowInvalid("{}: scene \"{}\" is already stored (store it with --replace to overwrite)",
                  impl_->path, d.scene);
   if (scene) {
     for (const char* table : kChildTables)
@@ -669,6 +681,7 @@ void DeploymentStore::PutScene(const Deployment& d, bool replace) {
   }
   impl_->WriteScene(d, *scene);
   write.Commit();
+  return true;
 }
 
 Deployment DeploymentStore::GetScene(const std::string& id) const { return impl_->ReadScene(id); }

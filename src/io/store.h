@@ -75,6 +75,11 @@ class DeploymentStore {
   /// scene in place (it keeps its position in SceneIds). Throws IoError on a
   /// read-only store or a SQLite failure.
   void PutScene(const Deployment& d, bool replace = false);
+  /// PutScene unless a scene with this id is stored already, decided inside
+  /// the write transaction: two writers racing on one id both succeed, one
+  /// adding the scene and the other skipping it (a resumed import next to a
+  /// running one). Returns whether this call added it.
+  bool PutSceneIfAbsent(const Deployment& d);
 
   /// Reads the scene with this id, validated. Throws InvalidInput when there
   /// is none or its content breaks a rule (corrupt store), IoError on a SQLite
@@ -87,6 +92,7 @@ class DeploymentStore {
  private:
   struct Impl;
   explicit DeploymentStore(std::unique_ptr<Impl> impl);
+  bool Put(const Deployment& d, bool replace, bool skip_if_stored);
   std::unique_ptr<Impl> impl_;
 };
 

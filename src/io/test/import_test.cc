@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -184,6 +185,34 @@ TEST_F(ImportTest, InputChangedBetweenThePassesIsAnIoError) {
   Write("a.jsonl", Scenes({"s1"}));
   EXPECT_THAT(ErrorOf([&] { WriteImport(plan, store_, false, nullptr); }),
               HasSubstr("2 scenes checked, 1 found"));
+}
+
+// Issue 14: two imports of the same files at once failed with exit 3 "is
+// already stored" when one stored a scene between the other's check and
+// its write.
+TEST_F(ImportTest, TwoImportsOfTheSameFilesAtOnceBothSucceed) {
+  const auto path = dir_ / "many.jsonl";
+  {
+    std::ofstream out(path);
+    for (int i = 0; i < 40; ++i)
+      WriteDeploymentJsonLine(SmallDeployment("s" + std::to_string(i)), out);
+  }
+  ImportSummary a, b;
+  std::string other_error;
+  std::thread other([&] {
+    try {
+      a = ImportFiles({path.string()}, store_, false, {});
+    } catch (const Error& e) {
+      other_error = e.what();
+    }
+  });
+  EXPECT_NO_THROW(b = ImportFiles({path.string()}, store_, false, {}));
+  other.join();
+  EXPECT_EQ(other_error, "");
+  EXPECT_EQ(a.added + b.added, 40u);
+  EXPECT_EQ(a.added + a.skipped, 40u);
+  EXPECT_EQ(b.added + b.skipped, 40u);
+  EXPECT_EQ(StoredIds().size(), 40u);
 }
 
 TEST_F(ImportTest, AnEmptyInputIsRefusedAndAddsNothing) {
