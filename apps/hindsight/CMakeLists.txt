@@ -29,6 +29,7 @@ if(HINDSIGHT_BUILD_TESTS)
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 300 PROPERTIES LABELS "cli")
   endfunction()
   hindsight_cli_test(hindsight_cli_test test/cli_test.cc)                # every command
+  target_link_libraries(hindsight_cli_test PRIVATE SQLite::SQLite3)       # tampers with stores
   hindsight_cli_test(hindsight_render_cli_test test/render_cli_test.cc)  # render
   # The LibTorch plugin seen from outside: who loads it, and what a missing or
   # foreign one does (two stand-in shared libraries).

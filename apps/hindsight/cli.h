@@ -24,6 +24,12 @@ enum ExitCode : int {
 };
 
 /// A bad option value (exit code 2, like any other bad command line).
+/// Ends a command with `code` after it has said everything itself (e.g.
+/// `check` listing one line per problem): main prints nothing more.
+struct ExitQuietly {
+  int code;
+};
+
 class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -64,6 +70,7 @@ std::string Cell(double value, int digits = 4);
 void AddExampleCommand(CLI::App& app);
 void AddImportCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
+void AddCheckCommand(CLI::App& app);
 void AddScoreCommand(CLI::App& app);
 void AddMineCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);

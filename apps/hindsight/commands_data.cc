@@ -175,4 +175,31 @@ void AddExportCommand(CLI::App& app) {
   });
 }
 
+void AddCheckCommand(CLI::App& app) {
+  auto store_path = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand(
+      "check",
+      "Check a store's integrity: SQLite's own check, rows that belong to no scene, and every\n"
+      "scene read back, re-validated and compared with the digest written with it (a deleted\n"
+      "or changed row). One line per problem on stderr; exit 0 when intact, 3 when not.");
+  cmd->add_option("store", *store_path, "The store")->required();
+  cmd->callback([store_path] {
+    const auto store = DeploymentStore::Open(*store_path, DeploymentStore::Mode::kReadOnly);
+    Progress progress("check", store.NumScenes(), "scenes");
+    const StoreCheck c = store.Check([&] { progress.Advance(); });
+    progress.Finish();
+    for (const std::string& p : c.problems)
+      std::fprintf(stderr, "hindsight: check: %s: %s\n", store_path->c_str(), p.c_str());
+    const std::string older =
+        c.without_digest == 0
+            ? ""
+            : fmt::format(", {} stored before digests existed (validated only)", c.without_digest);
+    const std::string verdict =
+        c.problems.empty() ? "intact" : fmt::format("{} problem(s)", c.problems.size());
+    std::fprintf(stderr, "check: %s: %zu scenes, %zu verified against their digest%s: %s\n",
+                 store_path->c_str(), c.scenes, c.verified, older.c_str(), verdict.c_str());
+    if (!c.problems.empty()) throw ExitQuietly{kInvalidInput};
+  });
+}
+
 }  // namespace hindsight::cli

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   cli::AddExampleCommand(app);
   cli::AddImportCommand(app);
   cli::AddExportCommand(app);
+  cli::AddCheckCommand(app);
   cli::AddScoreCommand(app);
   cli::AddMineCommand(app);
   cli::AddCompareCommand(app);
@@ -70,6 +71,8 @@ int main(int argc, char** argv) {
       if (c == '\n') c = ' ';
     std::fprintf(stderr, "hindsight: error: %s (see hindsight --help)\n", what.c_str());
     return cli::kUsageError;
+  } catch (const cli::ExitQuietly& e) {
+    return e.code;
   } catch (const cli::UsageError& e) {
     std::fprintf(stderr, "hindsight: error: %s\n", e.what());
     return cli::kUsageError;

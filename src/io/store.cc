@@ -13,6 +13,7 @@
 #include <type_traits>
 
 #include "core/error.h"
+#include "io/deployment_json.h"
 
 namespace hindsight {
 
@@ -58,8 +59,15 @@ constexpr const char* kSceneInfoTable =
     "CREATE TABLE IF NOT EXISTS scene_info (scene INTEGER NOT NULL, idx INTEGER NOT NULL, "
     "name TEXT NOT NULL, number REAL, text TEXT, PRIMARY KEY (scene, idx))";
 
-constexpr const char* kChildTables[] = {"reward_params", "lanes",       "agents",
-                                        "replans",       "predictions", "scene_info"};
+// Added later still: a digest of each scene's canonical JSON, written with
+// the scene, so that Check() finds rows deleted or changed behind the
+// store's back (a deleted prediction row reads back as a valid scene).
+constexpr const char* kSceneDigestTable =
+    "CREATE TABLE IF NOT EXISTS scene_digest (scene INTEGER PRIMARY KEY, digest INTEGER NOT "
+    "NULL)";
+
+constexpr const char* kChildTables[] = {"reward_params", "lanes",      "agents",      "replans",
+                                        "predictions",   "scene_info", "scene_digest"};
 
 // The statements a connection prepares (lazily) and reuses.
 enum StatementId : int {
@@ -81,6 +89,8 @@ enum StatementId : int {
   kInsertReplan,
   kInsertPrediction,
   kInsertInfo,
+  kInsertDigest,
+  kSelectDigest,
   kNumStatements
 };
 
@@ -107,6 +117,8 @@ constexpr std::array<const char*, kNumStatements> kSql = {
     "INSERT INTO replans VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
     "INSERT INTO predictions VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
     "INSERT INTO scene_info VALUES (?1, ?2, ?3, ?4, ?5)",
+    "INSERT OR REPLACE INTO scene_digest (scene, digest) VALUES (?1, ?2)",
+    "SELECT digest FROM scene_digest WHERE scene = ?1",
 };
 
 }  // namespace
@@ -114,7 +126,8 @@ constexpr std::array<const char*, kNumStatements> kSql = {
 struct DeploymentStore::Impl {
   std::string path;
   bool read_only = false;
-  bool has_scene_info = false;  ///< false for a read-only store written before the table existed
+  bool has_scene_info = false;    ///< false for a read-only store written before the table existed
+  bool has_scene_digest = false;  ///< likewise
   sqlite3* db = nullptr;
   std::array<sqlite3_stmt*, kNumStatements> statements{};
 
@@ -565,6 +578,30 @@ void RollBackHotJournal(const std::string& path) {
   sqlite3_close(db);
 }
 
+// A 64-bit digest of a scene: of its canonical hindsight.deployment/1 text
+// (the JSON export writes, byte-identical for equal scenes), 8 bytes at a
+// time, multiply-xorshift. Not cryptographic: it finds accidents and edits,
+// not a forger.
+std::int64_t SceneDigest(const Deployment& d) {
+  const std::string text = WriteDeploymentJson(d);
+  std::uint64_t h = 0x243F6A8885A308D3ull ^ text.size();
+  auto mix = [&h](std::uint64_t w) {
+    h = (h ^ w) * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 29;
+  };
+  std::size_t i = 0;
+  for (; i + 8 <= text.size(); i += 8) {
+    std::uint64_t w = 0;
+    std::memcpy(&w, text.data() + i, 8);
+    mix(w);
+  }
+  std::uint64_t tail = 0;
+  std::memcpy(&tail, text.data() + i, text.size() - i);
+  mix(tail);
+  mix(h >> 32);
+  return static_cast<std::int64_t>(h);
+}
+
 }  // namespace
 
 DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mode) {
@@ -614,8 +651,10 @@ DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mo
   if (!impl->read_only) {
     impl->Exec("PRAGMA synchronous = NORMAL", "opening");
     impl->Exec(kSceneInfoTable, "opening");
+    impl->Exec(kSceneDigestTable, "opening");
   }
   impl->has_scene_info = impl->HasTable("scene_info");
+  impl->has_scene_digest = impl->HasTable("scene_digest");
   return DeploymentStore(std::move(impl));
 }
 
@@ -680,8 +719,77 @@ bool DeploymentStore::Put(const Deployment& d, bool replace, bool skip_if_stored
     scene = sqlite3_last_insert_rowid(impl_->db);
   }
   impl_->WriteScene(d, *scene);
+  {
+    Impl::Use q(*impl_, kInsertDigest);
+    q.Bind(1, *scene);
+    q.Bind(2, SceneDigest(d));
+    q.Run();
+  }
   write.Commit();
   return true;
+}
+
+StoreCheck DeploymentStore::Check(const std::function<void()>& scene_done) const {
+  StoreCheck out;
+  {  // SQLite's own check of the file: pages, indexes, free lists.
+    sqlite3_stmt* s = nullptr;
+    int rc = sqlite3_prepare_v2(impl_->db, "PRAGMA integrity_check(20)", -1, &s, nullptr);
+    if (rc != SQLITE_OK) impl_->Fail(rc, "checking integrity");
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+      const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+      const std::string row = text == nullptr ? "" : text;
+      if (row != "ok") out.problems.push_back("SQLite integrity: " + row);
+    }
+    sqlite3_finalize(s);
+    if (rc != SQLITE_DONE) impl_->Fail(rc, "checking integrity");
+  }
+  for (const char* table : kChildTables) {  // rows of no scene
+    if ((std::string_view(table) == "scene_info" && !impl_->has_scene_info) ||
+        (std::string_view(table) == "scene_digest" && !impl_->has_scene_digest))
+      continue;
+    sqlite3_stmt* s = nullptr;
+    const std::string sql =
+        fmt::format("SELECT count(*) FROM {} WHERE scene NOT IN (SELECT scene FROM scenes)", table);
+    int rc = sqlite3_prepare_v2(impl_->db, sql.c_str(), -1, &s, nullptr);
+    std::int64_t orphans = 0;
+    if (rc == SQLITE_OK && (rc = sqlite3_step(s)) == SQLITE_ROW)
+      orphans = sqlite3_column_int64(s, 0);
+    sqlite3_finalize(s);
+    if (rc != SQLITE_ROW) impl_->Fail(rc, "checking integrity");
+    if (orphans > 0)
+      out.problems.push_back(fmt::format("{} rows of table {} belong to no scene", orphans, table));
+  }
+  for (const std::string& id : SceneIds()) {
+    ++out.scenes;
+    try {
+      const Deployment d = impl_->ReadScene(id);  // validated
+      if (impl_->has_scene_digest) {
+        const std::int64_t row = *impl_->FindScene(id, nullptr);
+        Impl::Use q(*impl_, kSelectDigest);
+        q.Bind(1, row);
+        if (!q.Step()) {
+          ++out.without_digest;
+        } else {
+          if (q.Int(0) == SceneDigest(d)) {
+            ++out.verified;
+          } else {
+            out.problems.push_back(fmt::format(
+                "scene \"{}\": its content is not what was stored (the digest written with it "
+                "differs): a row was deleted or changed outside hindsight",
+                id));
+          }
+        }
+      } else {
+        ++out.without_digest;
+      }
+    } catch (const InvalidInput& e) {
+      std::string what = e.what();  // without the store's path: the caller names it
+      if (what.starts_with(impl_->path + ": ")) what.erase(0, impl_->path.size() + 2);
+      out.problems.push_back(std::move(what));
+    }
+    if (scene_done) scene_done();
+  }
+  return out;
 }
 
 Deployment DeploymentStore::GetScene(const std::string& id) const { return impl_->ReadScene(id); }

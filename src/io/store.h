@@ -18,6 +18,9 @@
 //           predicted_rewards BLOB [n] NULL)
 //   predictions(scene, replan, idx, agent (index into agents), num_modes,
 //               horizon, probs BLOB [num_modes], modes BLOB [num_modes, H, 2])
+//   scene_info(scene, idx, name, number REAL NULL, text NULL)   closed_loop, provenance
+//   scene_digest(scene PRIMARY KEY, digest INTEGER)  of the scene's canonical
+//                                             JSON, written with it (Check)
 // Child tables are keyed (scene, idx, ...) and ordered by idx.
 //
 // The file uses a rollback journal (not WAL), so opening read-only never
@@ -26,6 +29,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +40,14 @@ namespace hindsight {
 
 /// The format name in a store's meta table.
 inline constexpr const char* kStoreFormat = "hindsight.store/1";
+
+/// What DeploymentStore::Check found.
+struct StoreCheck {
+  std::size_t scenes = 0;             ///< scenes in the store
+  std::size_t verified = 0;           ///< of them, read back equal to the digest stored with them
+  std::size_t without_digest = 0;     ///< stored before digests existed: validated only
+  std::vector<std::string> problems;  ///< one line each; empty when the store is intact
+};
 
 /// A connection to a deployment store. Not thread-safe: give each thread its
 /// own (opening is cheap); many read-only connections may read the same file
@@ -88,6 +100,14 @@ class DeploymentStore {
   /// Reads the scene at `ordinal` in SceneIds order; InvalidInput when
   /// ordinal >= NumScenes().
   Deployment GetSceneAt(std::size_t ordinal) const;
+
+  /// Checks the whole store: SQLite's integrity_check, rows that belong to
+  /// no scene, and every scene read back, re-validated and compared with the
+  /// digest of its canonical JSON written with it (scenes stored by a
+  /// hindsight before digests existed are validated only: StoreCheck::verified
+  /// counts the others). A broken scene is a problem listed, not an
+  /// exception; `scene_done` is called after each scene (progress).
+  StoreCheck Check(const std::function<void()>& scene_done = {}) const;
 
  private:
   struct Impl;

@@ -3,6 +3,7 @@
 // standard output, standard error, exit code and the files it writes.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -170,6 +171,28 @@ TEST_F(CliTest, ScoresTheHandWrittenSceneOfTheDocs) {
 
 // ---------------------------------------------------------------------------
 // Getting logs in and out.
+
+TEST_F(CliTest, CheckSaysIntactOrListsOneLinePerProblem) {
+  RunOk({"example", "--out", "s.db", "--scenes", "3"});
+  const RunResult ok = RunOk({"check", "s.db"});
+  EXPECT_THAT(ok.err, HasSubstr("check: s.db: 3 scenes, 3 verified against their digest: intact"));
+  // A truncated BLOB: the scene no longer reads back (the cause is named).
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(Path("s.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "UPDATE replans SET candidates = substr(candidates, 1, 16) WHERE rowid = "
+                         "(SELECT min(rowid) FROM replans)",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  const RunResult bad = Run({"check", "s.db"});
+  EXPECT_EQ(bad.exit_code, kInvalidInput) << bad.err;
+  EXPECT_THAT(bad.err, HasSubstr("hindsight: check: s.db: corrupt store (scene \"cruise-0000\""));
+  EXPECT_THAT(bad.err, HasSubstr("check: s.db: 3 scenes, 2 verified against their digest: 1 "
+                                 "problem(s)"));
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 2) << bad.err;
+  ExpectOneLineError(Run({"check", "missing.db"}), kIoError, {"missing.db"});
+}
 
 TEST_F(CliTest, ExportImportExportIsByteIdentical) {
   RunOk({"example", "--out", "demo.db", "--scenes", "5"});

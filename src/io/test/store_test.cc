@@ -133,6 +133,43 @@ TEST_F(StoreTest, AStoreOfANewerVersionIsRefused) {
               HasSubstr("user_version = 99: this hindsight writes 0"));
 }
 
+// Issue 14: a deleted prediction or reward_params row read back as a valid
+// scene (defaults in place of the parameters); Check finds it by the digest.
+TEST_F(StoreTest, CheckFindsRowsDeletedOrChangedBehindItsBack) {
+  {
+    auto store = DeploymentStore::Open(path_, Mode::kCreate);
+    for (const char* id : {"a", "b", "c"}) store.PutScene(SmallDeployment(id));
+    const StoreCheck c = store.Check();
+    EXPECT_EQ(c.scenes, 3u);
+    EXPECT_EQ(c.verified, 3u);
+    EXPECT_TRUE(c.problems.empty());
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  auto run_sql = [&](const char* sql) {
+    ASSERT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sql;
+  };
+  // scene "b": one prediction row less (still a valid scene); "c": a reward
+  // parameter less; an orphan lane row; "a" untouched.
+  run_sql(
+      "DELETE FROM predictions WHERE rowid = (SELECT min(p.rowid) FROM predictions p JOIN scenes "
+      "s ON p.scene = s.scene WHERE s.id = 'b')");
+  run_sql(
+      "DELETE FROM reward_params WHERE rowid = (SELECT min(r.rowid) FROM reward_params r JOIN "
+      "scenes s ON r.scene = s.scene WHERE s.id = 'c')");
+  run_sql(
+      "INSERT INTO lanes SELECT 999, idx, id, width_m, left, right, successors, "
+      "speed_limit_mps, num_points, centerline FROM lanes LIMIT 1");
+  sqlite3_close(db);
+  const StoreCheck c = DeploymentStore::Open(path_, Mode::kReadOnly).Check();
+  EXPECT_EQ(c.scenes, 3u);
+  EXPECT_EQ(c.verified, 1u);
+  ASSERT_EQ(c.problems.size(), 3u);
+  EXPECT_EQ(c.problems[0], "1 rows of table lanes belong to no scene");
+  EXPECT_THAT(c.problems[1], HasSubstr("scene \"b\": its content is not what was stored"));
+  EXPECT_THAT(c.problems[2], HasSubstr("scene \"c\": its content is not what was stored"));
+}
+
 TEST_F(StoreTest, JsonToStoreToJsonIsByteIdentical) {
   const std::string text = WriteDeploymentJson(SmallDeployment());
   auto store = DeploymentStore::Open(path_, Mode::kCreate);
