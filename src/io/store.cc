@@ -8,12 +8,12 @@
 #include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string_view>
 #include <system_error>
 #include <type_traits>
 
 #include "core/error.h"
-#include "io/deployment_json.h"
 
 namespace hindsight {
 
@@ -59,7 +59,7 @@ constexpr const char* kSceneInfoTable =
     "CREATE TABLE IF NOT EXISTS scene_info (scene INTEGER NOT NULL, idx INTEGER NOT NULL, "
     "name TEXT NOT NULL, number REAL, text TEXT, PRIMARY KEY (scene, idx))";
 
-// Added later still: a digest of each scene's canonical JSON, written with
+// Added later still: a digest of every field of each scene, written with
 // the scene, so that Check() finds rows deleted or changed behind the
 // store's back (a deleted prediction row reads back as a valid scene).
 constexpr const char* kSceneDigestTable =
@@ -578,28 +578,102 @@ void RollBackHotJournal(const std::string& path) {
   sqlite3_close(db);
 }
 
-// A 64-bit digest of a scene: of its canonical hindsight.deployment/1 text
-// (the JSON export writes, byte-identical for equal scenes), 8 bytes at a
-// time, multiply-xorshift. Not cryptographic: it finds accidents and edits,
-// not a forger.
-std::int64_t SceneDigest(const Deployment& d) {
-  const std::string text = WriteDeploymentJson(d);
-  std::uint64_t h = 0x243F6A8885A308D3ull ^ text.size();
-  auto mix = [&h](std::uint64_t w) {
-    h = (h ^ w) * 0x9E3779B97F4A7C15ull;
-    h ^= h >> 29;
-  };
-  std::size_t i = 0;
-  for (; i + 8 <= text.size(); i += 8) {
-    std::uint64_t w = 0;
-    std::memcpy(&w, text.data() + i, 8);
-    mix(w);
+// A 64-bit digest of everything a scene holds, field by field in the order
+// of the structs in log/deployment.h and map/road_map.h (a field added there
+// must be added here), arrays as their raw float64 bytes: multiply-xorshift,
+// 8 bytes at a time (about 1 ms for a 4 MB scene). Not cryptographic: it
+// finds accidents and edits, not a forger.
+class Digest {
+ public:
+  void U64(std::uint64_t w) {
+    h_ = (h_ ^ w) * 0x9E3779B97F4A7C15ull;
+    h_ ^= h_ >> 29;
   }
-  std::uint64_t tail = 0;
-  std::memcpy(&tail, text.data() + i, text.size() - i);
-  mix(tail);
-  mix(h >> 32);
-  return static_cast<std::int64_t>(h);
+  void F64(double v) { U64(std::bit_cast<std::uint64_t>(v)); }
+  void Bytes(const void* data, std::size_t n) {
+    U64(n);
+    const auto* p = static_cast<const unsigned char*>(data);
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, p + i, 8);
+      U64(w);
+    }
+    std::uint64_t tail = 0;
+    if (i < n) std::memcpy(&tail, p + i, n - i);
+    U64(tail);
+  }
+  void Text(const std::string& t) { Bytes(t.data(), t.size()); }
+  template <typename T>
+  void Array(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Bytes(v.data(), v.size() * sizeof(T));
+  }
+  void OptionalText(const std::optional<std::string>& t) {
+    U64(t.has_value());
+    if (t) Text(*t);
+  }
+  std::int64_t value() const { return static_cast<std::int64_t>(h_); }
+
+ private:
+  std::uint64_t h_ = 0x243F6A8885A308D3ull;
+};
+
+std::int64_t SceneDigest(const Deployment& d) {
+  static_assert(sizeof(State) == 4 * sizeof(double) && sizeof(Point2) == 2 * sizeof(double),
+                "State and Point2 are hashed as their float64 bytes");
+  Digest h;
+  h.Text(d.scene);
+  h.F64(d.dt_s);
+  h.U64(static_cast<std::uint64_t>(d.seed));
+  h.U64(d.map.lanes.size());
+  for (const Lane& l : d.map.lanes) {
+    h.Text(l.id);
+    h.Array(l.centerline);
+    h.F64(l.width_m);
+    h.OptionalText(l.left);
+    h.OptionalText(l.right);
+    h.U64(l.successors.size());
+    for (const std::string& s : l.successors) h.Text(s);
+    h.U64(l.speed_limit_mps.has_value());
+    if (l.speed_limit_mps) h.F64(*l.speed_limit_mps);
+  }
+  h.U64(d.agents.size());
+  for (const Agent& a : d.agents) {
+    h.Text(a.id);
+    h.Text(a.type);
+    h.F64(a.size.length_m);
+    h.F64(a.size.width_m);
+    h.U64(a.is_ego);
+    h.Array(a.rows);
+    h.Array(a.observed);
+  }
+  h.Text(d.reward.name);
+  h.U64(d.reward.params.size());
+  for (const auto& [name, value] : d.reward.params) h.Text(name), h.F64(value);
+  h.U64(d.replans.size());
+  for (const Replan& r : d.replans) {
+    h.U64(static_cast<std::uint64_t>(r.step));
+    h.U64(static_cast<std::uint64_t>(r.num_candidates));
+    h.U64(static_cast<std::uint64_t>(r.horizon));
+    h.Array(r.candidates);
+    h.U64(static_cast<std::uint64_t>(r.executed));
+    h.U64(r.predictions.size());
+    for (const HumanPrediction& p : r.predictions) {
+      h.U64(static_cast<std::uint64_t>(p.agent));
+      h.U64(static_cast<std::uint64_t>(p.num_modes));
+      h.U64(static_cast<std::uint64_t>(p.horizon));
+      h.Array(p.probs);
+      h.Array(p.modes);
+    }
+    h.U64(r.predicted_rewards.has_value());
+    if (r.predicted_rewards) h.Array(*r.predicted_rewards);
+  }
+  h.U64(d.closed_loop.size());
+  for (const auto& [name, value] : d.closed_loop) h.Text(name), h.F64(value);
+  h.U64(d.provenance.size());
+  for (const auto& [key, value] : d.provenance) h.Text(key), h.Text(value);
+  return h.value();
 }
 
 }  // namespace

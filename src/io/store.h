@@ -19,8 +19,8 @@
 //   predictions(scene, replan, idx, agent (index into agents), num_modes,
 //               horizon, probs BLOB [num_modes], modes BLOB [num_modes, H, 2])
 //   scene_info(scene, idx, name, number REAL NULL, text NULL)   closed_loop, provenance
-//   scene_digest(scene PRIMARY KEY, digest INTEGER)  of the scene's canonical
-//                                             JSON, written with it (Check)
+//   scene_digest(scene PRIMARY KEY, digest INTEGER)  a 64-bit hash of every
+//                                             field, written with the scene (Check)
 // Child tables are keyed (scene, idx, ...) and ordered by idx.
 //
 // The file uses a rollback journal (not WAL), so opening read-only never
@@ -103,7 +103,7 @@ class DeploymentStore {
 
   /// Checks the whole store: SQLite's integrity_check, rows that belong to
   /// no scene, and every scene read back, re-validated and compared with the
-  /// digest of its canonical JSON written with it (scenes stored by a
+  /// digest of all its fields written with it (scenes stored by a
   /// hindsight before digests existed are validated only: StoreCheck::verified
   /// counts the others). A broken scene is a problem listed, not an
   /// exception; `scene_done` is called after each scene (progress).
