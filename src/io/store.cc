@@ -207,7 +207,12 @@ struct DeploymentStore::Impl {
       if (Step()) impl_.Fail(SQLITE_MISUSE, "running a statement that returned rows");
     }
 
-    std::int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+    // Numeric columns must hold numbers: SQLite converts a TEXT value
+    // silently (a text dt_s read as 0), so a store edited by hand says so.
+    std::int64_t Int(int col) const {
+      if (sqlite3_column_type(stmt_, col) != SQLITE_INTEGER) NotANumber(col, "an integer");
+      return sqlite3_column_int64(stmt_, col);
+    }
     // An INTEGER column that must fit an int (a count, an index).
     int Int32(int col, const std::string& what) const {
       const std::int64_t v = Int(col);
@@ -216,7 +221,22 @@ struct DeploymentStore::Impl {
                      sqlite3_column_name(stmt_, col), v);
       return static_cast<int>(v);
     }
-    double Real(int col) const { return sqlite3_column_double(stmt_, col); }
+    double Real(int col) const {
+      const int type = sqlite3_column_type(stmt_, col);
+      if (type != SQLITE_FLOAT && type != SQLITE_INTEGER) NotANumber(col, "a number");
+      return sqlite3_column_double(stmt_, col);
+    }
+    [[noreturn]] void NotANumber(int col, std::string_view what) const {
+      const int type = sqlite3_column_type(stmt_, col);
+      const char* kinds[] = {"", "INTEGER", "REAL", "TEXT", "BLOB", "NULL"};
+      ThrowInvalid(
+          "{}: corrupt store ({} is {}{}, not {})", impl_.path, sqlite3_column_name(stmt_, col),
+          type >= 1 && type <= 5 ? kinds[type] : "?",
+          type == SQLITE_TEXT
+              ? fmt::format(" '{}'", reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col)))
+              : std::string(),
+          what);
+    }
     bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
     // A TEXT column; NULL (possible in a file written by something else) means
     // the store is corrupt. Test IsNull first where NULL is allowed.

@@ -170,6 +170,18 @@ TEST_F(StoreTest, CheckFindsRowsDeletedOrChangedBehindItsBack) {
   EXPECT_THAT(c.problems[2], HasSubstr("scene \"c\": its content is not what was stored"));
 }
 
+// Issue 14: a text dt_s in a store edited by hand read as "dt_s = 0".
+TEST_F(StoreTest, ATextWhereANumberBelongsIsACorruptStore) {
+  DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s"));
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE scenes SET dt_s = 'fast'", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_EQ(ErrorOf([&] { DeploymentStore::Open(path_, Mode::kReadOnly).GetScene("s"); }),
+            path_.string() + ": corrupt store (dt_s is TEXT 'fast', not a number)");
+}
+
 TEST_F(StoreTest, JsonToStoreToJsonIsByteIdentical) {
   const std::string text = WriteDeploymentJson(SmallDeployment());
   auto store = DeploymentStore::Open(path_, Mode::kCreate);
