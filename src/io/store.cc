@@ -302,56 +302,56 @@ struct DeploymentStore::Impl {
     if (rc != SQLITE_ROW && rc != SQLITE_DONE) Fail(rc, "reading the schema");
     return rc == SQLITE_ROW;
   }
+  std::optional<std::string> MetaValue(const char* key, bool* is_null) const;
   std::optional<std::int64_t> FindScene(const std::string& id, Deployment* header) const;
   Deployment ReadScene(const std::string& id) const;
   void WriteScene(const Deployment& d, std::int64_t scene) const;
 };
 
-void DeploymentStore::Impl::CheckIsStore() const {
+// One value of the meta table, nullopt when the row is absent; a NULL value
+// is "" with *is_null set.
+std::optional<std::string> DeploymentStore::Impl::MetaValue(const char* key, bool* is_null) const {
   sqlite3_stmt* s = nullptr;
-  int rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'format'", -1, &s, nullptr);
+  int rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = ?1", -1, &s, nullptr);
   if (rc != SQLITE_OK) {
     if ((rc & 0xff) == SQLITE_ERROR)
       ThrowInvalid("{}: not a hindsight store (no meta table)", path);
     Fail(rc, "reading the meta table");
   }
+  sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
   rc = sqlite3_step(s);
-  std::string format;
-  bool format_is_null = false;
+  std::optional<std::string> value;
+  *is_null = false;
   if (rc == SQLITE_ROW) {
     const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
-    format_is_null = text == nullptr;
-    if (text != nullptr) format.assign(text, static_cast<std::size_t>(sqlite3_column_bytes(s, 0)));
+    *is_null = text == nullptr;
+    value.emplace(text == nullptr ? "" : text,
+                  static_cast<std::size_t>(sqlite3_column_bytes(s, 0)));
   }
   sqlite3_finalize(s);
   if (rc != SQLITE_ROW && rc != SQLITE_DONE) Fail(rc, "reading the meta table");
-  if (rc == SQLITE_DONE) ThrowInvalid("{}: not a hindsight store (no 'format' row in meta)", path);
-  if (format_is_null) ThrowInvalid("{}: not a hindsight store (meta 'format' is NULL)", path);
-  if (format != kStoreFormat)
-    ThrowInvalid("{}: not a hindsight store (format = '{}', expected '{}')", path, format,
+  return value;
+}
+
+void DeploymentStore::Impl::CheckIsStore() const {
+  bool is_null = false;
+  const std::optional<std::string> format = MetaValue("format", &is_null);
+  if (!format) ThrowInvalid("{}: not a hindsight store (no 'format' row in meta)", path);
+  if (is_null) ThrowInvalid("{}: not a hindsight store (meta 'format' is NULL)", path);
+  if (*format != kStoreFormat)
+    ThrowInvalid("{}: not a hindsight store (format = '{}', expected '{}')", path, *format,
                  kStoreFormat);
 
   // A store written by a newer hindsight: its scenes are in a format this
   // build does not know, and appending to it would mix two versions.
-  rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'deployment_format'", -1, &s,
-                          nullptr);
-  if (rc != SQLITE_OK) Fail(rc, "reading the meta table");
-  rc = sqlite3_step(s);
-  if (rc == SQLITE_ROW) {
-    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
-    const std::string scenes =
-        text == nullptr ? "NULL"
-                        : std::string(text, static_cast<std::size_t>(sqlite3_column_bytes(s, 0)));
-    sqlite3_finalize(s);
-    if (scenes != kDeploymentFormat)
-      ThrowInvalid(
-          "{}: its scenes are '{}', this hindsight reads and writes '{}' (a newer version wrote "
-          "the store?)",
-          path, scenes, kDeploymentFormat);
-  } else {
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE) Fail(rc, "reading the meta table");
-  }
+  if (const auto scenes = MetaValue("deployment_format", &is_null);
+      scenes && (is_null || *scenes != kDeploymentFormat))
+    ThrowInvalid(
+        "{}: its scenes are '{}', this hindsight reads and writes '{}' (a newer version wrote "
+        "the store?)",
+        path, is_null ? "NULL" : *scenes, kDeploymentFormat);
+  sqlite3_stmt* s = nullptr;
+  int rc = 0;
   rc = sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &s, nullptr);
   std::int64_t user_version = 0;
   if (rc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) user_version = sqlite3_column_int64(s, 0);
@@ -609,6 +609,7 @@ class Digest {
     h_ = (h_ ^ w) * 0x9E3779B97F4A7C15ull;
     h_ ^= h_ >> 29;
   }
+  void I64(std::int64_t v) { U64(static_cast<std::uint64_t>(v)); }
   void F64(double v) { U64(std::bit_cast<std::uint64_t>(v)); }
   void Bytes(const void* data, std::size_t n) {
     U64(n);
@@ -645,7 +646,7 @@ std::int64_t SceneDigest(const Deployment& d) {
   Digest h;
   h.Text(d.scene);
   h.F64(d.dt_s);
-  h.U64(static_cast<std::uint64_t>(d.seed));
+  h.I64(d.seed);
   h.U64(d.map.lanes.size());
   for (const Lane& l : d.map.lanes) {
     h.Text(l.id);
@@ -673,16 +674,16 @@ std::int64_t SceneDigest(const Deployment& d) {
   for (const auto& [name, value] : d.reward.params) h.Text(name), h.F64(value);
   h.U64(d.replans.size());
   for (const Replan& r : d.replans) {
-    h.U64(static_cast<std::uint64_t>(r.step));
-    h.U64(static_cast<std::uint64_t>(r.num_candidates));
-    h.U64(static_cast<std::uint64_t>(r.horizon));
+    h.I64(r.step);
+    h.I64(r.num_candidates);
+    h.I64(r.horizon);
     h.Array(r.candidates);
-    h.U64(static_cast<std::uint64_t>(r.executed));
+    h.I64(r.executed);
     h.U64(r.predictions.size());
     for (const HumanPrediction& p : r.predictions) {
-      h.U64(static_cast<std::uint64_t>(p.agent));
-      h.U64(static_cast<std::uint64_t>(p.num_modes));
-      h.U64(static_cast<std::uint64_t>(p.horizon));
+      h.I64(p.agent);
+      h.I64(p.num_modes);
+      h.I64(p.horizon);
       h.Array(p.probs);
       h.Array(p.modes);
     }
