@@ -110,12 +110,9 @@ void AddImportCommand(CLI::App& app) {
   cmd->add_option("--store", args->store, "The store to add to (created when missing)")->required();
   cmd->add_flag("--replace", args->replace, "Replace scenes that are already in the store");
   cmd->callback([args] {
-    // Pass 1 (nothing is written unless every scene is valid and its reward registered).
-    const ImportPlan plan =
-        CheckImportInputs(args->inputs, [](const Deployment& d, const std::string& origin) {
-          CreateReward(d.reward.name, d.reward.params,
-                       fmt::format("{}: scene \"{}\"", origin, d.scene));
-        });
+    // Pass 1 (nothing is written unless every scene is valid, its reward
+    // included: io/scene_rules.h).
+    const ImportPlan plan = CheckImportInputs(args->inputs, {});
     // Pass 2.
     Progress progress("import", plan.scenes.size(), "scenes");
     const ImportSummary s = WriteImport(plan, args->store, args->replace, &progress);

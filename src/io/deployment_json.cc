@@ -14,6 +14,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "io/json_guard.h"
+#include "io/scene_rules.h"
 
 namespace hindsight {
 namespace {
@@ -62,7 +63,7 @@ std::string_view NonFiniteLiteralAt(std::string_view text, std::size_t at, std::
 }
 
 // Parses JSON text; turns nlohmann's errors into one InvalidInput line.
-Json ParseJsonText(std::string_view text, const std::string& source) {
+Json ParseSceneJsonText(std::string_view text, const std::string& source) {
   // Keys must be unique within an object (nlohmann would keep the last one
   // silently, e.g. two "a1" entries of `states`); nesting is bounded.
   std::vector<std::set<std::string>> keys;
@@ -92,17 +93,11 @@ Json ParseJsonText(std::string_view text, const std::string& source) {
     if (!literal.empty())
       ThrowInvalid("{}: {}{}: {} is not a number in JSON: numbers must be finite", source,
                    SceneHint(text, at), Position(text, at), literal);
-    // e.what() is "[json.exception.parse_error.101] parse error at line L, column C: ...".
-    std::string what = e.what();
-    const std::size_t start = what.find("] ");
-    if (start != std::string::npos) what = what.substr(start + 2);
-    ThrowInvalid("{}: not valid JSON: {}", source, what);
+    ThrowInvalid("{}: not valid JSON: {}", source, JsonErrorText(e));
   } catch (const Json::out_of_range& e) {
     // A number too large for float64 (1e999): nlohmann names the literal, not
     // where it is; find it.
-    std::string what = e.what();
-    const std::size_t start = what.find("] ");
-    if (start != std::string::npos) what = what.substr(start + 2);
+    const std::string what = JsonErrorText(e);
     const std::size_t q0 = what.find('\''), q1 = what.rfind('\'');
     std::string where, scene;
     if (q0 != std::string::npos && q1 > q0) {
@@ -386,7 +381,7 @@ Deployment Reader::ParseScene(const Json& doc) {
 
 Deployment SceneFromJson(const Json& doc, const std::string& source) {
   Deployment d = Reader(source).ParseScene(doc);
-  ValidateDeployment(d, source);
+  ValidateScene(d, source);
   return d;
 }
 
@@ -486,11 +481,11 @@ bool IsBlank(std::string_view line) {
 }  // namespace
 
 Deployment ParseDeploymentJson(std::string_view text, const std::string& source) {
-  return SceneFromJson(ParseJsonText(text, source), source);
+  return SceneFromJson(ParseSceneJsonText(text, source), source);
 }
 
 std::string WriteDeploymentJson(const Deployment& d, int indent) {
-  ValidateDeployment(d, "export");
+  ValidateScene(d, "export");
   return SceneToJson(d).dump(indent);
 }
 

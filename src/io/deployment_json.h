@@ -4,7 +4,8 @@
 // Reading checks the shape and types of every field (a string where a number
 // belongs, a state row that is not 4 numbers, a ragged candidate set,
 // non-finite numbers such as 1e999) and then every semantic rule through
-// ValidateDeployment, and throws InvalidInput with one line
+// ValidateScene (io/scene_rules.h: the log rules and the reward), and throws InvalidInput with one
+// line
 //   "<source>: scene "<id>": <field path> = <value>: <rule>"
 // ("<source>: ..." before the scene id is known). Unknown keys are ignored;
 // `null` for an optional field means absent.
@@ -37,7 +38,7 @@ Deployment ParseDeploymentJson(std::string_view text, const std::string& source)
 /// Writes one scene as one compact JSON document (no trailing newline).
 /// `indent` >= 0 pretty-prints with that many spaces (not byte-stable
 /// against the compact form, but parses to the same scene).
-/// Throws InvalidInput (source "export") when `d` breaks ValidateDeployment.
+/// Throws InvalidInput (source "export") when `d` breaks ValidateScene.
 std::string WriteDeploymentJson(const Deployment& d, int indent = -1);
 
 /// Appends one scene to a JSON Lines stream: its compact document and '\n'.

@@ -1,7 +1,7 @@
 // Import of `hindsight.deployment/1` files into a deployment store, in two
 // passes so that a bad input never leaves a half-imported store:
 //   1. CheckImportInputs reads and validates every scene of every input
-//      (format, ValidateDeployment, the caller's extra check, scene ids unique
+//      (format, ValidateScene, the caller's extra check, scene ids unique
 //      across all inputs) without opening the store;
 //   2. WriteImport writes the scenes, one transaction each, skipping ids the
 //      store already holds unless `replace`.

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/error.h"
@@ -37,6 +38,27 @@ inline nlohmann::ordered_json::parser_callback_t JsonDepthGuard(std::string sour
     if (event == Event::object_start || event == Event::array_start) CheckJsonDepth(depth, source);
     return true;
   };
+}
+
+/// nlohmann's message without its "[json.exception.parse_error.101] " tag.
+inline std::string JsonErrorText(const nlohmann::ordered_json::exception& e) {
+  std::string what = e.what();
+  const std::size_t start = what.find("] ");
+  return start == std::string::npos ? what : what.substr(start + 2);
+}
+
+/// Parses `text` with a depth guard. Throws InvalidInput
+/// "<source>: not valid JSON: <nlohmann's reason>" for any failure of the
+/// parser: a syntax error, a number that overflows float64 ("1e999" is an
+/// out_of_range, not a parse_error, in nlohmann), nesting beyond
+/// kMaxJsonDepth. Readers that say more about a failure (the deployment
+/// reader points at the literal) catch nlohmann's exceptions themselves.
+inline nlohmann::ordered_json ParseJsonText(std::string_view text, const std::string& source) {
+  try {
+    return nlohmann::ordered_json::parse(text.begin(), text.end(), JsonDepthGuard(source));
+  } catch (const nlohmann::ordered_json::exception& e) {
+    ThrowInvalid("{}: not valid JSON: {}", source, JsonErrorText(e));
+  }
 }
 
 /// The first `max_chars` characters of the value's compact JSON (what

@@ -250,12 +250,7 @@ LongTable FromCsv(std::string_view text, const std::string& source, bool steps) 
 LongTable FromJson(std::string_view text, const std::string& source, bool steps) {
   LongTable t;
   t.steps = steps;
-  Json doc;
-  try {
-    doc = Json::parse(text.begin(), text.end(), JsonDepthGuard(source));
-  } catch (const Json::exception& e) {
-    ThrowInvalid("{}: not valid JSON: {}", source, e.what());
-  }
+  const Json doc = ParseJsonText(text, source);
   const auto fail = [&](const std::string& path, const Json& v, const char* rule) {
     ThrowInvalid("{}: {} = {}: {}", source, path, v.is_discarded() ? "<missing>" : BriefJson(v),
                  rule);

@@ -14,6 +14,8 @@
 #include <type_traits>
 
 #include "core/error.h"
+#include "io/scene_rules.h"
+#include "io/sqlite_error.h"
 
 namespace hindsight {
 
@@ -139,20 +141,12 @@ struct DeploymentStore::Impl {
   // Throws the error of the last SQLite call as one line: a file that is not
   // SQLite or is corrupt is InvalidInput (the content is bad), the rest IoError.
   [[noreturn]] void Fail(int rc, std::string_view what) const {
-    const char* message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
     if (rc == SQLITE_READONLY_ROLLBACK)
       ThrowIo(
           "{}: a write was interrupted (a killed import or simulate) and its journal ({}-journal) "
           "must be rolled back, which needs write access to the store's file and folder",
           path, path);
-    switch (rc & 0xff) {
-      case SQLITE_NOTADB:
-        ThrowInvalid("{}: not a hindsight store ({})", path, message);
-      case SQLITE_CORRUPT:
-        ThrowInvalid("{}: corrupt store ({}) while {}", path, message, what);
-      default:
-        ThrowIo("{}: SQLite error while {}: {}", path, what, message);
-    }
+    ThrowSqliteError(db, rc, path, what, "hindsight store");
   }
 
   void Exec(const char* sql, std::string_view what) const {
@@ -480,7 +474,7 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
     }
   }
   read.Commit();
-  ValidateDeployment(d, path);
+  ValidateScene(d, path);
   return d;
 }
 
@@ -787,7 +781,7 @@ bool DeploymentStore::PutSceneIfAbsent(const Deployment& d) {
 bool DeploymentStore::Put(const Deployment& d, bool replace, bool skip_if_stored) {
   if (impl_->read_only)
     ThrowIo("{}: cannot store scene \"{}\": the store is open read-only", impl_->path, d.scene);
-  ValidateDeployment(d, impl_->path);
+  ValidateScene(d, impl_->path);
   Impl::Transaction write(*impl_, "BEGIN IMMEDIATE");
   std::optional<std::int64_t> scene = impl_->FindScene(d.scene, nullptr);
   if (scene && skip_if_stored) return false;  // the transaction rolls back, writing nothing
@@ -832,7 +826,9 @@ StoreCheck DeploymentStore::Check(const std::function<void()>& scene_done) const
     if (rc != SQLITE_OK) impl_->Fail(rc, "checking integrity");
     while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
       const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
-      const std::string row = text == nullptr ? "" : text;
+      std::string row = text == nullptr ? "" : text;
+      // A row may hold several lines ("*** in database main ***\nPage 5: ...").
+      for (std::size_t at; (at = row.find('\n')) != std::string::npos;) row.replace(at, 1, "; ");
       if (row != "ok") out.problems.push_back("SQLite integrity: " + row);
     }
     sqlite3_finalize(s);

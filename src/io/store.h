@@ -82,7 +82,7 @@ class DeploymentStore {
   bool HasScene(const std::string& id) const;
 
   /// Stores one scene in one transaction: the whole scene lands or nothing
-  /// does. Validates it first (ValidateDeployment, source = the store path).
+  /// does. Validates it first (ValidateScene, source = the store path).
   /// An id already stored is an InvalidInput unless `replace`, which swaps the
   /// scene in place (it keeps its position in SceneIds). Throws IoError on a
   /// read-only store or a SQLite failure.

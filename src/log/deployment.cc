@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
 #include <unordered_set>
@@ -20,6 +21,11 @@ int Deployment::FindAgent(const std::string& id) const {
   for (int i = 0; i < static_cast<int>(agents.size()); ++i)
     if (agents[i].id == id) return i;
   return -1;
+}
+
+bool HasControlCharacter(std::string_view id) {
+  return std::any_of(id.begin(), id.end(),
+                     [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; });
 }
 
 std::string FieldErrorMessage(const std::string& source, const std::string& scene,
@@ -89,12 +95,11 @@ class Checker {
 
   void Run() const {
     if (d_.scene.empty()) Fail("scene", "\"\"", "must be a non-empty string");
-    for (const char c : d_.scene)
-      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)  // quoted escaped, without a prefix
-        throw InvalidInput(FieldErrorMessage(
-            source_, "", "scene", fmt::format("{:?}", d_.scene),
-            "must not contain control characters (line breaks, tabs): it is a key of every "
-            "table"));
+    if (HasControlCharacter(d_.scene))  // quoted escaped, without a prefix
+      throw InvalidInput(FieldErrorMessage(
+          source_, "", "scene", fmt::format("{:?}", d_.scene),
+          "must not contain control characters (line breaks, tabs): it is a key of every "
+          "table"));
     Positive("dt_s", d_.dt_s);
     if (!(d_.dt_s >= LogLimits::kMinDtS && d_.dt_s <= LogLimits::kMaxDtS))
       Fail("dt_s", fmt::format("{}", d_.dt_s),

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -158,7 +159,8 @@ struct Deployment {
 /// replans without predictions or predicted_rewards, horizons past the end of
 /// the log, unobserved rows of non-ego agents. Optional closed_loop names are
 /// unique and non-empty with finite values; provenance keys unique, non-empty. Whether
-/// `reward.name` is a registered reward is checked by the reward module, not here.
+/// `reward.name` is a registered reward taking these params is checked by the
+/// readers and the store (io/scene_rules.h ValidateScene), which see the registry.
 void ValidateDeployment(const Deployment& d, const std::string& source);
 
 /// Bounds of the values a log may hold (docs/format.md "Limits"): far
@@ -175,6 +177,11 @@ struct LogLimits {
   static constexpr double kMaxRewardParam = 1e6;       ///< |reward.params.*|
   static constexpr double kMaxPredictedReward = 1e15;  ///< |predicted_rewards[*]|
 };
+
+/// True when `id` holds a control character (a line break, a tab): ids are
+/// keys of every table and appear in one-line messages, so none may (the
+/// rule for scene ids here and for social-navigation deployment ids).
+bool HasControlCharacter(std::string_view id);
 
 /// Formats a field error in the house style (used by the parsers too):
 ///   "<source>: scene "<scene>": <field> = <value>: <rule>".

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "io/json_guard.h"
+#include "log/deployment.h"
 #include "navstudy/names.h"
 #include "socialnav/kinematics.h"
 
@@ -82,6 +83,15 @@ bool Flatten(const Json& j, std::vector<double>* out) {
   return true;
 }
 
+// The id rule: non-empty, printable (it keys tables and appears in one-line
+// messages; quoted escaped here), no ',' (a --scene list item).
+std::string CheckId(const std::string& id) {
+  if (id.empty()) return "id = \"\": must not be empty";
+  if (HasControlCharacter(id) || id.find(',') != std::string::npos)
+    return fmt::format("id = {:?}: must be printable without ',' (it is a --scene list item)", id);
+  return "";
+}
+
 // ---- reading ----------------------------------------------------------------
 
 // Reads fields of one document; every error names the source, the deployment
@@ -90,7 +100,12 @@ class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
-  void SetId(const std::string& id) { id_part_ = fmt::format("deployment \"{}\": ", id); }
+  // Messages name the deployment from here on: an id that would break them
+  // is refused first.
+  void SetId(const std::string& id) {
+    if (const std::string why = CheckId(id); !why.empty()) ThrowInvalid("{}: {}", source_, why);
+    id_part_ = fmt::format("deployment \"{}\": ", id);
+  }
 
   [[noreturn]] void Fail(const std::string& field, const Json* value, std::string_view rule) const {
     ThrowInvalid("{}: {}{} = {}: {}", source_, id_part_, field,
@@ -232,15 +247,6 @@ bool IsDigest(const std::string& s) {
   if (s.size() != kPrefix.size() + 16 || !s.starts_with(kPrefix)) return false;
   return std::all_of(s.begin() + kPrefix.size(), s.end(),
                      [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
-}
-
-std::string CheckId(const std::string& id) {
-  if (id.empty()) return "id = \"\": must not be empty";
-  for (const char c : id)
-    if (static_cast<unsigned char>(c) < 0x20 || c == ',' || c == 0x7f)
-      return fmt::format("id = \"{}\": must be printable without ',' (it is a --scene list item)",
-                         id);
-  return "";
 }
 
 std::string CheckTrack(const TrackProvenance& t, int T) {
@@ -466,12 +472,7 @@ std::string DeploymentToJson(const SocialNavDeployment& d, int indent) {
 
 SocialNavDeployment ParseDeploymentJson(std::string_view text, const std::string& source) {
   Reader r(source);
-  Json j;
-  try {
-    j = Json::parse(text, JsonDepthGuard(source));
-  } catch (const Json::parse_error& e) {
-    ThrowInvalid("{}: not valid JSON (byte {}): {}", source, e.byte, e.what());
-  }
+  const Json j = ParseJsonText(text, source);
   if (!j.is_object()) r.Fail("(document)", &j, "must be a JSON object");
   const Json* format = r.Member(j, "", "format");
   if (!format->is_string() || format->get<std::string>() != kSocialNavFormat)

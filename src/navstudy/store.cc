@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "io/sqlite_error.h"
 
 namespace hindsight::navstudy {
 namespace {
@@ -29,13 +30,7 @@ struct SocialNavStore::Impl {
   // The error of the last SQLite call as one line: a file that is not SQLite
   // or is corrupt is InvalidInput (the content is bad), the rest IoError.
   [[noreturn]] void Fail(int rc, std::string_view what) const {
-    const char* message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-    const int primary = rc & 0xff;
-    if (primary == SQLITE_NOTADB)
-      ThrowInvalid("{}: not a hindsight socialnav store ({})", path, message);
-    if (primary == SQLITE_CORRUPT)
-      ThrowInvalid("{}: corrupt store ({}) while {}", path, message, what);
-    ThrowIo("{}: SQLite error while {}: {}", path, what, message);
+    ThrowSqliteError(db, rc, path, what, "hindsight socialnav store");
   }
 
   void Exec(const std::string& sql, std::string_view what) const {

@@ -218,6 +218,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadJsonCase{"HugePredictedReward",
                     [](Json& j) { j["replans"][0]["predicted_rewards"][0] = -1e200; },
                     {"replans[0].predicted_rewards[0] = -1e+200: must be within ±1e+15"}},
+        // Fuzz findings (issue 14): read, then refused by score.
+        BadJsonCase{"UnknownRewardParameter",
+                    [](Json& j) { j["reward"]["params"]["w_cullision"] = 10; },
+                    {"reward.params.w_cullision = 10: not a parameter of reward \"tpp\""}},
+        BadJsonCase{"UnregisteredReward", [](Json& j) { j["reward"]["name"] = "tpp2"; },
+                    {"reward.name = \"tpp2\": not a registered reward"}},
         BadJsonCase{"SceneWithALineBreak", [](Json& j) { j["scene"] = "truck\n0007"; },
                     {"demo.json: scene = \"truck\\n0007\": must not contain control characters"}},
         BadJsonCase{"SeedBelowInt64", [](Json& j) { j["seed"] = -9223372036854775809.0; },

@@ -170,6 +170,28 @@ TEST_F(StoreTest, CheckFindsRowsDeletedOrChangedBehindItsBack) {
   EXPECT_THAT(c.problems[2], HasSubstr("scene \"c\": its content is not what was stored"));
 }
 
+// Fuzz finding (issue 14): SQLite's integrity_check reports several lines in
+// one row; `hindsight check` prints one line per problem. The file is the
+// fuzzer's (fuzz/corpus/store): a seed store with 728 bytes changed.
+TEST(StoreCheckTest, EveryProblemOfABrokenFileIsOneLine) {
+  const std::string path = std::string(HINDSIGHT_SOURCE_DIR) +
+                           "/fuzz/corpus/store/finding-integrity-rows-of-several-lines.db";
+  const StoreCheck c = DeploymentStore::Open(path, Mode::kReadOnly).Check();
+  ASSERT_FALSE(c.problems.empty());
+  EXPECT_THAT(c.problems[0], HasSubstr("SQLite integrity: *** in database main ***; On tree page"));
+  for (const std::string& p : c.problems) EXPECT_EQ(p.find('\n'), std::string::npos) << p;
+}
+
+// Fuzz finding (issue 14): SQLite's message for a malformed schema quotes
+// the schema's SQL, line breaks included.
+TEST(StoreCheckTest, AMalformedSchemaIsOneLine) {
+  const std::string path = std::string(HINDSIGHT_SOURCE_DIR) +
+                           "/fuzz/corpus/store/finding-schema-error-of-several-lines.db";
+  const std::string error = ErrorOf([&] { DeploymentStore::Open(path, Mode::kReadOnly); });
+  EXPECT_THAT(error, HasSubstr("corrupt store (malformed database schema (agents)"));
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+}
+
 // Issue 14: a text dt_s in a store edited by hand read as "dt_s = 0".
 TEST_F(StoreTest, ATextWhereANumberBelongsIsACorruptStore) {
   DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s"));

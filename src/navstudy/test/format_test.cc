@@ -44,6 +44,25 @@ TEST(FormatTest, RefusesDeepNestingWithOneLine) {
             "x.json: JSON nested deeper than 64 levels: no hindsight format nests that deep");
 }
 
+// Fuzz finding (issue 14): a number beyond float64 escaped the reader as
+// nlohmann's out_of_range exception instead of one InvalidInput line.
+TEST(FormatTest, RefusesANumberBeyondFloat64WithOneLine) {
+  std::string text = Json::parse(DeploymentToJson(CloseProximityCase())).dump();
+  text.insert(1, "\"huge\":0.92e3085064,");
+  EXPECT_EQ(ErrorOf([&] { ParseDeploymentJson(text, "x.json"); }),
+            "x.json: not valid JSON: number overflow parsing '0.92e3085064'");
+}
+
+// Fuzz finding (issue 14): an id with a line break was quoted raw in every
+// later message of the document, which then spanned two lines.
+TEST(FormatTest, RefusesAnIdWithALineBreakQuotedEscaped) {
+  EXPECT_EQ(ErrorAfter([](Json& j) {
+              j["id"] = "case\nx";
+              j["world"].erase("dt_s");
+            }),
+            "x.json: id = \"case\\nx\": must be printable without ',' (it is a --scene list item)");
+}
+
 TEST(FormatTest, ADeploymentRoundTripsByteForByte) {
   const SocialNavDeployment& d = CloseProximityCase();
   EXPECT_EQ(ValidateDeployment(d), "");
