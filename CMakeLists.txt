@@ -13,6 +13,7 @@ option(HINDSIGHT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSaniti
 option(HINDSIGHT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HINDSIGHT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HINDSIGHT_BUILD_CLI "Build the hindsight command-line tool and its end-to-end tests" ON)
+option(HINDSIGHT_FUZZ "Build the libFuzzer targets of fuzz/ (clang; adds ASan + UBSan and coverage instrumentation)" OFF)
 option(HINDSIGHT_WITH_TORCH "Build the LibTorch plugin libhindsight_torch.so (learned predictor, VQ-VAE, CVAE)" ON)
 # Every module is a static library; the LibTorch plugin (a shared library)
 # links some of them, so all are position-independent.
@@ -26,6 +27,15 @@ endif()
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 if(HINDSIGHT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(HINDSIGHT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HINDSIGHT_FUZZ needs clang (libFuzzer): use the preset \"fuzz\"")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -61,6 +71,11 @@ foreach(module ${modules})
 endforeach()
 if(HINDSIGHT_BUILD_CLI)
   add_subdirectory(apps/hindsight)
+endif()
+
+if(HINDSIGHT_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 if(HINDSIGHT_BUILD_BENCH)

@@ -2,7 +2,9 @@
 # Installs the Debian packages hindsight needs (only those missing) and
 # configures + builds one CMake preset. Usage:
 #   scripts/setup.sh [preset [--target T ...] [extra-package ...]]
-# (preset "default", or "asan" for the sanitizer build; --target builds only
+# (preset "default", "asan" for the sanitizer build, or "fuzz" for the
+# libFuzzer targets, which need the extra packages clang libclang-rt-14-dev;
+# --target builds only
 # those targets, e.g. hindsight for a job that runs the CLI alone, instead of
 # everything; extra packages are installed too when missing, e.g. chromium
 # for the browser test). Runs as root on a fresh Debian 12 machine; needs no

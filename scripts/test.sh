@@ -4,6 +4,9 @@
 #   scripts/test.sh --sanitize  AddressSanitizer + UBSan build, every test again: unit,
 #                               the LibTorch plugin's, and the CLI end-to-end tests (the
 #                               CLI and the plugin are built with the sanitizers too)
+#   scripts/test.sh --fuzz      clang + libFuzzer build of fuzz/: every reader of outside
+#                               data fuzzed for HINDSIGHT_FUZZ_SECONDS (30) from its seeds,
+#                               failing on any finding (docs/reliability.md, "Fuzzing")
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # The real pedestrian recordings are not in the repository: the tests that
@@ -21,8 +24,19 @@ else
     "has no citr/ and eth_ucy/ folders ($data_doc)"
 fi
 preset=default
-if [[ "${1:-}" == "--sanitize" ]]; then preset=asan; fi
-# chromium: the report's browser test (headless: DOM, screenshot, console).
-"$repo/scripts/setup.sh" "$preset" chromium
+case "${1:-}" in
+  "") ;;
+  --sanitize) preset=asan ;;
+  --fuzz) preset=fuzz ;;
+  *) echo "test.sh: unknown option '$1' (expected --sanitize or --fuzz)" >&2; exit 2 ;;
+esac
+if [[ "$preset" == fuzz ]]; then
+  # clang and its libFuzzer runtime; only the fuzz targets and the libraries
+  # they read with are built (the preset's build target hindsight_fuzzers).
+  "$repo/scripts/setup.sh" fuzz clang libclang-rt-14-dev
+else
+  # chromium: the report's browser test (headless: DOM, screenshot, console).
+  "$repo/scripts/setup.sh" "$preset" chromium
+fi
 cd "$repo"
 ctest --preset "$preset"
