@@ -299,6 +299,8 @@ void AddFineTuneCommand(CLI::App& app) {
   cmd->add_option("--threads", args->options.threads, "Workers for reading and featurising")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Fine-tuned checkpoint to write (.pt)")->required();
+  cmd->add_flag("--resume", args->options.resume,
+                "Continue the checkpoint at --out, if there (the same fine-tuning, killed)");
   cmd->callback([args] {
     CheckOutputExtension("--out", args->out, {".pt"});
     args->options.loss = ParseOption([&] { return learned::LossWeights::Parse(args->loss); });
@@ -318,8 +320,10 @@ void AddFineTuneCommand(CLI::App& app) {
                 100.0 * static_cast<double>(trainable) / static_cast<double>(total),
                 args->options.unfreeze.c_str());
     std::fflush(stdout);
-    learned::FineTune(args->model, data, val, args->options, args->out, PrintEpoch,
-                      /*show_progress=*/true);
+    const learned::TrainReport r = learned::FineTune(args->model, data, val, args->options,
+                                                     args->out, PrintEpoch, /*show_progress=*/true);
+    if (r.resumed_from > 0)
+      std::printf("resumed after epoch %d of %d\n", r.resumed_from, args->options.epochs);
     std::printf("model -> %s\n", args->out.c_str());
   });
 }

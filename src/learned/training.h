@@ -72,6 +72,10 @@ struct FineTuneOptions : LoopOptions {
   /// decoder-last-half, decoder-last, decoder, mode-head, interaction,
   /// encoders, all. See ParameterGroups.
   std::string unfreeze = "decoder-last-half";
+  /// Continue the checkpoint at the output path, if there, when it is the
+  /// same fine-tuning (same base, groups, options and data): a killed run
+  /// resumes after its last finished epoch and ends bit-identical.
+  bool resume = false;
   std::string Validate() const;
 };
 
@@ -101,7 +105,8 @@ using EpochCallback = std::function<void(const EpochReport&)>;
 /// writes a checkpoint to `out_path` after every epoch (atomically: temp
 /// file + rename), with the optimiser state, so that --resume continues
 /// exactly: a run resumed after epoch e ends bit-identical to an
-/// uninterrupted one. Deterministic for a seed. `show_progress`: a progress
+/// uninterrupted one, in the weights and in the file's bytes (no wall time
+/// is kept in it). Deterministic for a seed. `show_progress`: a progress
 /// bar per epoch on a terminal. Throws InvalidInput for bad options, an
 /// empty `train`, or a checkpoint to resume whose config differs; IoError
 /// when the checkpoint cannot be written.
@@ -111,9 +116,11 @@ TrainReport TrainPredictor(const Dataset& train, const Dataset& val, const Train
 
 /// Fine-tunes the model at `base_path` on `data` with everything but the
 /// `options.unfreeze` groups frozen (frozen weights stay bit-identical) and
-/// writes the result to `out_path`. Throws as TrainPredictor, and
-/// InvalidInput for an unknown group or a model file that is not a
-/// checkpoint.
+/// writes the result to `out_path` after every epoch (atomically; with the
+/// optimiser state until the last epoch, so that `options.resume` continues a
+/// killed run exactly; the finished model holds the weights only). Throws as
+/// TrainPredictor, and InvalidInput for an unknown group, a model file that
+/// is not a checkpoint, or a checkpoint to resume of another fine-tuning.
 TrainReport FineTune(const std::string& base_path, const Dataset& data, const Dataset& val,
                      const FineTuneOptions& options, const std::string& out_path,
                      const EpochCallback& on_epoch = {}, bool show_progress = false);

@@ -190,7 +190,7 @@ void LoadModuleWeights(torch::serialize::InputArchive& archive, const std::strin
 
 void SaveCheckpoint(const std::string& path, PredictorNet& net, int epochs_done,
                     const std::string& history_json, const std::string& meta_json,
-                    torch::optim::Optimizer* optimizer) {
+                    const torch::optim::Adam* optimizer) {
   torch::serialize::OutputArchive ar;
   try {
     ar.write("format", c10::IValue(std::string(kCheckpointFormat)));
@@ -203,7 +203,7 @@ void SaveCheckpoint(const std::string& path, PredictorNet& net, int epochs_done,
     ar.write("model", model);
     if (optimizer != nullptr) {
       torch::serialize::OutputArchive opt;
-      optimizer->save(opt);
+      SaveAdamState(*optimizer, &opt);
       ar.write("optimizer", opt);
     }
   } catch (const c10::Error& e) {
@@ -211,6 +211,68 @@ void SaveCheckpoint(const std::string& path, PredictorNet& net, int epochs_done,
         fmt::format("{}: cannot write the checkpoint ({})", path, e.what_without_backtrace()));
   }
   SaveArchiveAtomically(ar, path);
+}
+
+namespace {
+constexpr const char* kAdamStateLayout = "hindsight.adam-by-position/1";
+}  // namespace
+
+void SaveAdamState(const torch::optim::Adam& optimizer, torch::serialize::OutputArchive* archive) {
+  archive->write("layout", c10::IValue(std::string(kAdamStateLayout)));
+  const auto& groups = optimizer.param_groups();
+  archive->write("groups", c10::IValue(static_cast<std::int64_t>(groups.size())));
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const std::vector<torch::Tensor>& params = groups[g].params();
+    archive->write(fmt::format("group{}/size", g),
+                   c10::IValue(static_cast<std::int64_t>(params.size())));
+    for (std::size_t i = 0; i < params.size(); ++i) {
+      const auto it = optimizer.state().find(c10::guts::to_string(params[i].unsafeGetTensorImpl()));
+      if (it == optimizer.state().end()) continue;  // not stepped yet
+      torch::serialize::OutputArchive state;
+      static_cast<const torch::optim::AdamParamState&>(*it->second).serialize(state);
+      archive->write(fmt::format("group{}/{}", g, i), state);
+    }
+  }
+}
+
+void LoadAdamState(torch::serialize::InputArchive& archive, torch::optim::Adam* optimizer,
+                   const std::string& path) {
+  c10::IValue layout;
+  try {
+    if (!archive.try_read("layout", layout)) {  // LibTorch's own layout
+      optimizer->load(archive);
+      return;
+    }
+    if (!layout.isString() || layout.toStringRef() != kAdamStateLayout)
+      ThrowInvalid("{}: optimiser state of an unknown layout", path);
+    auto& groups = optimizer->param_groups();
+    c10::IValue n;
+    archive.read("groups", n);
+    if (!n.isInt() || n.toInt() != static_cast<std::int64_t>(groups.size()))
+      ThrowInvalid("{}: the optimiser state has {} parameter groups, the optimiser {}", path,
+                   n.isInt() ? n.toInt() : -1, groups.size());
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const std::vector<torch::Tensor>& params = groups[g].params();
+      archive.read(fmt::format("group{}/size", g), n);
+      if (!n.isInt() || n.toInt() != static_cast<std::int64_t>(params.size()))
+        ThrowInvalid("{}: the optimiser state's group {} has {} parameters, the optimiser's {}",
+                     path, g, n.isInt() ? n.toInt() : -1, params.size());
+      for (std::size_t i = 0; i < params.size(); ++i) {
+        torch::serialize::InputArchive saved;
+        if (!archive.try_read(fmt::format("group{}/{}", g, i), saved)) continue;
+        auto state = std::make_unique<torch::optim::AdamParamState>();
+        state->serialize(saved);
+        if (!state->exp_avg().sizes().equals(params[i].sizes()))
+          ThrowInvalid("{}: the optimiser state of parameter {} has shape {}, the parameter {}",
+                       path, i, fmt::join(state->exp_avg().sizes().vec(), "x"),
+                       fmt::join(params[i].sizes().vec(), "x"));
+        optimizer->state()[c10::guts::to_string(params[i].unsafeGetTensorImpl())] =
+            std::move(state);
+      }
+    }
+  } catch (const c10::Error& e) {
+    ThrowInvalid("{}: cannot read the optimiser state ({})", path, e.what_without_backtrace());
+  }
 }
 
 Checkpoint LoadCheckpoint(const std::string& path) {

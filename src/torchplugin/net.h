@@ -69,10 +69,28 @@ struct Checkpoint {
 };
 
 /// Writes `net` (+ optimiser state when given) to `path` atomically: a
-/// temporary file in the same directory, then rename. Throws IoError.
+/// temporary file in the same directory, then rename. Equal arguments give
+/// equal bytes (the optimiser state is written by parameter position, see
+/// SaveAdamState). Throws IoError.
 void SaveCheckpoint(const std::string& path, PredictorNet& net, int epochs_done,
                     const std::string& history_json, const std::string& meta_json,
-                    torch::optim::Optimizer* optimizer);
+                    const torch::optim::Adam* optimizer);
+
+/// Writes the state of `optimizer` to `archive` by position: parameter i of
+/// group g under "group<g>/<i>" (absent while it has no state), in that
+/// order. LibTorch's own Optimizer::save keys each state by the address of
+/// its parameter's TensorImpl and writes them in hash-map order, so two runs
+/// that end in the same state wrote different files (and a resumed training
+/// never ended byte-identical to an uninterrupted one). The learning rate and
+/// the other options are not written: the training loop sets them.
+void SaveAdamState(const torch::optim::Adam& optimizer, torch::serialize::OutputArchive* archive);
+
+/// Restores into `optimizer` (built over the same parameters, in the same
+/// order) a state SaveAdamState wrote, or one of LibTorch's Optimizer::save
+/// (checkpoints written before SaveAdamState). Throws InvalidInput naming
+/// `path` when the state does not fit the optimiser's parameters.
+void LoadAdamState(torch::serialize::InputArchive& archive, torch::optim::Adam* optimizer,
+                   const std::string& path);
 
 /// Reads a checkpoint written by SaveCheckpoint. Throws IoError when the
 /// file cannot be read, InvalidInput when it is not a hindsight predictor

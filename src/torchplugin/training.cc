@@ -180,17 +180,17 @@ nlohmann::json ToJson(const EpochReport& r) {
   auto num = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
-  return {{"epoch", r.epoch},
-          {"lr", r.lr},
-          {"loss", num(r.loss)},
-          {"pred", num(r.pred)},
-          {"ec", num(r.ec)},
-          {"div", num(r.div)},
-          {"val_ade_m", num(r.val_ade_m)},
-          {"val_fde_m", num(r.val_fde_m)},
-          {"val_min_ade_m", num(r.val_min_ade_m)},
-          {"val_min_fde_m", num(r.val_min_fde_m)},
-          {"seconds", r.seconds}};
+  return {
+      {"epoch", r.epoch},
+      {"lr", r.lr},
+      {"loss", num(r.loss)},
+      {"pred", num(r.pred)},
+      {"ec", num(r.ec)},
+      {"div", num(r.div)},
+      {"val_ade_m", num(r.val_ade_m)},
+      {"val_fde_m", num(r.val_fde_m)},
+      {"val_min_ade_m", num(r.val_min_ade_m)},
+      {"val_min_fde_m", num(r.val_min_fde_m)}};  // no wall time: a checkpoint replays bit for bit
 }
 
 // What a training run needs besides the net and the data.
@@ -204,7 +204,13 @@ struct Loop {
   std::function<double(int)> lr;  // learning rate of 0-based epoch e
   nlohmann::json history = nlohmann::json::array();
   std::string meta;
-  bool save_optimizer = true;
+  // Whether a checkpoint holds the optimiser state: training checkpoints
+  // always (to continue with more epochs), fine-tuned ones until the last
+  // epoch (to resume a killed run; the finished model is weights only).
+  enum class OptimizerState {
+    kAlways,
+    kUntilTheLastEpoch
+  } optimizer_state = OptimizerState::kAlways;
 };
 
 Loop LoopOf(const LoopOptions& o) {
@@ -263,8 +269,10 @@ void RunEpochs(PredictorNet& net, torch::optim::Adam& opt, const std::vector<Pre
     Validate(net, val, 64, H, &r);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     loop.history.push_back(ToJson(r));
+    const bool with_optimizer =
+        loop.optimizer_state == Loop::OptimizerState::kAlways || e + 1 < loop.epochs;
     SaveCheckpoint(out_path, net, e + 1, loop.history.dump(), loop.meta,
-                   loop.save_optimizer ? &opt : nullptr);
+                   with_optimizer ? &opt : nullptr);
     report->epochs.push_back(r);
     if (on_epoch) on_epoch(r);
   }
@@ -348,6 +356,25 @@ std::pair<std::int64_t, std::int64_t> Freeze(PredictorNet& net, const std::strin
   return {total, trainable};
 }
 
+// Continues the checkpoint `c` (read from `path`): its weights into `net`,
+// its optimiser state into `opt`, its history and epoch count into `loop`.
+// A checkpoint without optimiser state must be finished (nothing to run).
+void ContinueFrom(Checkpoint& c, const std::string& path, PredictorNet& net,
+                  torch::optim::Adam& opt, Loop& loop) {
+  loop.first_epoch = std::min(c.epochs_done, loop.epochs);
+  loop.history = nlohmann::json::parse(c.history_json);
+  {
+    torch::NoGradGuard no_grad;
+    auto src = c.net->named_parameters();
+    for (auto& p : net->named_parameters()) p.value().copy_(src[p.key()]);
+  }
+  if (c.has_optimizer) {
+    LoadAdamState(c.optimizer, &opt, path);
+  } else if (loop.first_epoch < loop.epochs) {
+    ThrowInvalid("--resume: {} holds no optimiser state (a fine-tuned model?)", path);
+  }
+}
+
 std::int64_t CountAll(PredictorNet& net) {
   std::int64_t n = 0;
   for (const auto& p : net->parameters()) n += p.numel();
@@ -397,12 +424,7 @@ TrainReport TrainPredictor(const Dataset& train, const Dataset& val, const Train
                    c.config.ToJson(), options.model.ToJson());
     if (!c.has_optimizer)
       ThrowInvalid("--resume: {} holds no optimiser state (a fine-tuned model?)", out_path);
-    torch::NoGradGuard no_grad;
-    auto src = c.net->named_parameters();
-    for (auto& p : net->named_parameters()) p.value().copy_(src[p.key()]);
-    opt.load(c.optimizer);
-    loop.first_epoch = std::min(c.epochs_done, options.epochs);
-    loop.history = nlohmann::json::parse(c.history_json);
+    ContinueFrom(c, out_path, net, opt, loop);
     report.resumed_from = c.epochs_done;
   }
   report.parameters = report.trainable = CountAll(net);
@@ -429,7 +451,7 @@ TrainReport FineTune(const std::string& base_path, const Dataset& data, const Da
   torch::optim::Adam opt(params, torch::optim::AdamOptions(options.lr));
   Loop loop = LoopOf(options);
   loop.lr = [lr = options.lr](int) { return lr; };
-  loop.save_optimizer = false;
+  loop.optimizer_state = Loop::OptimizerState::kUntilTheLastEpoch;
   loop.meta = nlohmann::json{{"kind", "finetune"},
                              {"base", base_path},
                              {"base_meta", nlohmann::json::parse(base.meta_json, nullptr, false)},
@@ -445,6 +467,19 @@ TrainReport FineTune(const std::string& base_path, const Dataset& data, const Da
   TrainReport report;
   report.parameters = total;
   report.trainable = trainable;
+  std::error_code ec;
+  if (options.resume && std::filesystem::exists(out_path, ec)) {
+    // Only the same fine-tuning continues: same base, groups, options and
+    // data (the meta says all of them).
+    Checkpoint c = LoadCheckpoint(out_path);
+    if (c.meta_json != loop.meta)
+      ThrowInvalid(
+          "--resume: {} is not a fine-tuning with these options and data (its meta: {}; now: "
+          "{}): write to another --out",
+          out_path, c.meta_json, loop.meta);
+    ContinueFrom(c, out_path, net, opt, loop);
+    report.resumed_from = c.epochs_done;
+  }
   RunEpochs(net, opt, train_data, val_data, loop, out_path, on_epoch, show_progress, &report);
   return report;
 }

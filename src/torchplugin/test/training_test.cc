@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <stdexcept>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "learned/test/test_data.h"
 #include "torchplugin/net.h"
@@ -66,6 +68,9 @@ TEST(TrainPredictorTest, SeededRunsAreIdenticalAndResumeContinuesExactly) {
   ASSERT_EQ(r.epochs.size(), 1u);
   EXPECT_EQ(r.epochs[0].epoch, 2);
   ExpectSameWeights(a, b);
+  // The file too, byte for byte: no wall time in it, the optimiser state by
+  // parameter position (LibTorch's own keys it by memory address).
+  EXPECT_TRUE(ReadWholeFile(a) == ReadWholeFile(b));
   // A different config cannot resume that file.
   resume.model.d_model = 32;
   EXPECT_THROW(TrainPredictor(Train(), Val(), resume, b), InvalidInput);
@@ -108,6 +113,39 @@ TEST(FineTuneTest, FrozenWeightsStayBitIdentical) {
   EXPECT_EQ(trainable, r.trainable);
   std::filesystem::remove(base);
   std::filesystem::remove(ft);
+}
+
+TEST(FineTuneTest, AnInterruptedRunResumesToTheSameBytes) {
+  const std::string base = TempPath("base3"), whole = TempPath("whole"), part = TempPath("part");
+  TrainPredictor(Train(), Dataset{}, Tiny(1), base);
+  FineTuneOptions o;
+  o.epochs = 3;
+  o.lr = 1e-3;
+  o.batch_size = 8;
+  o.threads = 1;
+  o.resume = true;
+  FineTune(base, Val(), Dataset{}, o, whole);
+  EXPECT_FALSE(LoadCheckpoint(whole).has_optimizer);  // the finished model: weights only
+  // Stopped after epoch 1 (the callback runs once its checkpoint is written).
+  EXPECT_THROW(FineTune(base, Val(), Dataset{}, o, part,
+                        [](const EpochReport& e) {
+                          if (e.epoch == 1) throw std::runtime_error("stopped");
+                        }),
+               std::runtime_error);
+  EXPECT_TRUE(LoadCheckpoint(part).has_optimizer);  // unfinished: resumable
+  const TrainReport r = FineTune(base, Val(), Dataset{}, o, part);
+  EXPECT_EQ(r.resumed_from, 1);
+  ASSERT_EQ(r.epochs.size(), 2u);
+  EXPECT_EQ(r.epochs[0].epoch, 2);
+  EXPECT_TRUE(ReadWholeFile(part) == ReadWholeFile(whole));
+  // A finished one is left as it is; another fine-tuning is refused.
+  EXPECT_TRUE(FineTune(base, Val(), Dataset{}, o, part).epochs.empty());
+  EXPECT_TRUE(ReadWholeFile(part) == ReadWholeFile(whole));
+  o.lr = 2e-3;
+  EXPECT_THROW(FineTune(base, Val(), Dataset{}, o, part), InvalidInput);
+  std::filesystem::remove(base);
+  std::filesystem::remove(whole);
+  std::filesystem::remove(part);
 }
 
 TEST(FineTuneTest, BadGroupsAndLossesAreRejected) {
