@@ -1,14 +1,17 @@
 #include "core/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "core/error.h"
 
@@ -20,6 +23,7 @@ class AtomicFileWriter::Buffer : public std::streambuf {
  public:
   explicit Buffer(std::string path)
       : path_(std::move(path)), tmp_(path_ + ".tmp." + std::to_string(::getpid())) {
+    RemoveStaleTemporaries(path_);
     fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd_ < 0) ThrowIo("{}: cannot write ({})", path_, std::strerror(errno));
     setp(data_, data_ + sizeof data_);
@@ -89,6 +93,29 @@ void WriteFileAtomically(const std::string& path, std::string_view text) {
   AtomicFileWriter out(path);
   out.stream().write(text.data(), static_cast<std::streamsize>(text.size()));
   out.Commit();
+}
+
+int RemoveStaleTemporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  const std::string prefix = p.filename().string() + ".tmp.";
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    // ESRCH: no such process. EPERM means it runs (as another user).
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    stale.push_back(it->path());
+  }
+  int removed = 0;
+  for (const fs::path& f : stale) removed += fs::remove(f, ec) ? 1 : 0;
+  return removed;
 }
 
 std::string ReadWholeFile(const std::string& path) {

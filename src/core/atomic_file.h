@@ -2,6 +2,8 @@
 // text goes to a temporary file in the same folder ("<path>.tmp.<pid>"), is
 // flushed and fsync'ed, then renamed over `path` (atomic on POSIX file
 // systems). Until then `path` keeps what it held before, or stays absent.
+// The temporary file of a writer killed with SIGKILL is removed by the next
+// writer of the same path (RemoveStaleTemporaries).
 #pragma once
 
 #include <memory>
@@ -16,10 +18,13 @@ namespace hindsight {
 /// exception on the way) removes its temporary file and leaves `path` alone.
 /// A write that fails (a full disk) throws IoError "<path>: cannot write
 /// (<reason>)" from the stream operation itself. (After a kill -9 the
-/// temporary file may remain; `path` is still intact.)
+/// temporary file remains, `path` intact, until the next writer of `path`
+/// removes it.)
 class AtomicFileWriter {
  public:
-  /// Opens the temporary file; throws IoError naming `path` when it cannot.
+  /// Removes the temporaries killed writers of `path` left
+  /// (RemoveStaleTemporaries), then opens its own; throws IoError naming
+  /// `path` when it cannot.
   explicit AtomicFileWriter(std::string path);
   ~AtomicFileWriter();
   AtomicFileWriter(const AtomicFileWriter&) = delete;
@@ -38,6 +43,14 @@ class AtomicFileWriter {
 /// Writes `text` to `path` atomically (an AtomicFileWriter). Throws IoError
 /// naming the path when it cannot be written or renamed.
 void WriteFileAtomically(const std::string& path, std::string_view text);
+
+/// Removes the temporary files "<path>.tmp.<pid>" of writers of `path` that
+/// no longer run (no process <pid>: killed before their rename), e.g. the
+/// one a `kill -9` left; those of running writers (another process writing
+/// the same path now) and of this process stay. Returns how many it removed.
+/// Never throws: what cannot be listed or removed stays. (A writer in another
+/// PID namespace sharing the folder would look dead.)
+int RemoveStaleTemporaries(const std::string& path);
 
 /// The whole content of `path`. Throws IoError naming the path when it
 /// cannot be read.

@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 // OpenBLAS's thread control, when the system BLAS is OpenBLAS (weak: absent
@@ -114,6 +115,7 @@ NetOutput PredictorNetImpl::forward(const Batch& b) {
 }
 
 void SaveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::string& path) {
+  RemoveStaleTemporaries(path);  // what a killed writer of `path` left
   const std::string tmp = fmt::format("{}.tmp.{}", path, ::getpid());
   // Serialised to memory first: saved to a file name, torch names the zip's
   // records after it (and the pid would make equal models differ in bytes).

@@ -113,7 +113,8 @@ void UseOneTorchThread();
 
 /// Writes `archive` to `path` atomically: to the temporary file
 /// "<path>.tmp.<pid>" in the same directory, then renamed over `path` (the
-/// temporary is removed on failure). The bytes depend only on the archive's
+/// temporary is removed on failure; one a killed writer left is removed
+/// first, RemoveStaleTemporaries). The bytes depend only on the archive's
 /// content (not on the path or the process), so equal models give equal
 /// files. Throws IoError "<path>: cannot write the checkpoint (<reason>)".
 void SaveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::string& path);

@@ -1,6 +1,8 @@
 #include "core/atomic_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -54,6 +56,30 @@ TEST(AtomicFileTest, AWriterGivenUpLeavesThePreviousFileAndNoTemporary) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
   EXPECT_EQ(files, 1);
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 14 item 3: a writer killed with SIGKILL leaves "<path>.tmp.<pid>";
+// the next writer of the path removes it, not a running writer's.
+TEST(AtomicFileTest, TheNextWriterRemovesTheTemporaryOfAKilledOne) {
+  const auto dir = TempDir();
+  const std::string path = (dir / "tables.json").string();
+  const pid_t dead = ::fork();  // a process that has ended (and been reaped)
+  if (dead == 0) ::_exit(0);
+  ASSERT_GT(dead, 0);
+  ::waitpid(dead, nullptr, 0);
+  const std::string killed = path + ".tmp." + std::to_string(dead);
+  const std::string running = path + ".tmp." + std::to_string(::getppid());
+  const std::string other = (dir / "scores.csv").string() + ".tmp." + std::to_string(dead);
+  for (const std::string& f : {killed, running, other}) WriteFileAtomically(f, "half");
+  WriteFileAtomically(path, "whole");
+  EXPECT_EQ(ReadWholeFile(path), "whole");
+  EXPECT_FALSE(std::filesystem::exists(killed));
+  EXPECT_TRUE(std::filesystem::exists(running));  // its writer may still rename it
+  EXPECT_TRUE(std::filesystem::exists(other));    // another file's
+  EXPECT_EQ(RemoveStaleTemporaries(path), 0);
+  EXPECT_EQ(RemoveStaleTemporaries((dir / "scores.csv").string()), 1);
+  EXPECT_EQ(RemoveStaleTemporaries((dir / "missing" / "x").string()), 0);  // never throws
   std::filesystem::remove_all(dir);
 }
 
