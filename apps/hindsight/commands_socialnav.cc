@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -246,7 +247,9 @@ void AddSimulate(CLI::App* parent) {
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_flag("--replace", args->replace, "Overwrite deployments already in the store");
+  cmd->add_flag("--replace", args->replace,
+                "Overwrite deployments already in the store (else those of the same setup are "
+                "kept: a rerun resumes)");
   cmd->add_flag("--quiet", args->quiet, "Do not print the summary");
   cmd->callback([args] {
     if (!args->cases && args->random == 0 && args->tracks.empty())
@@ -302,23 +305,43 @@ void AddSimulate(CLI::App* parent) {
           "{}: holds deployments of planner \"{}\", not \"{}\": a store holds one planner's "
           "deployments (write to another --out)",
           args->out, *stored, args->planner));
-    if (!args->replace) {
-      std::vector<std::string> clashes;
-      for (const auto& s : setups)
-        if (store.Has(s.id)) clashes.push_back(s.id);
-      if (!clashes.empty())
-        throw InvalidInput(fmt::format(
-            "{}: already holds deployment \"{}\"{}: pass --replace to overwrite, or write to "
-            "another --out",
-            args->out, clashes[0],
-            clashes.size() > 1 ? fmt::format(" (and {} more of this run)", clashes.size() - 1)
-                               : ""));
+    // Resumable: a deployment already stored from the same setup (a killed
+    // run's) is kept and skipped; one from other options is refused unless
+    // --replace. The rest is deployed in chunks of one transaction each, in
+    // setup order, so that a kill loses only the chunk in flight and a
+    // resumed store holds its deployments in the order an uninterrupted one
+    // does.
+    std::vector<SocialNavDeployment> deployments(setups.size());
+    std::vector<std::size_t> todo;
+    std::vector<std::string> clashes;
+    for (std::size_t i = 0; i < setups.size(); ++i) {
+      if (args->replace || !store.Has(setups[i].id)) {
+        todo.push_back(i);
+        continue;
+      }
+      deployments[i] = store.Get(setups[i].id);
+      if (!navstudy::IsDeploymentOfSetup(deployments[i], setups[i], args->samples))
+        clashes.push_back(setups[i].id);
     }
+    if (!clashes.empty())
+      throw InvalidInput(fmt::format(
+          "{}: already holds deployment \"{}\"{} simulated with other options (seed, samples or "
+          "setup): pass --replace to overwrite, or write to another --out",
+          args->out, clashes[0],
+          clashes.size() > 1 ? fmt::format(" (and {} more of this run)", clashes.size() - 1) : ""));
     Progress progress("socialnav simulate", setups.size(), "deployments");
-    const std::vector<SocialNavDeployment> deployments = navstudy::DeployAll(
-        *planner, args->planner, setups, args->samples, args->threads, &progress);
+    progress.Advance(setups.size() - todo.size());
+    const std::size_t chunk = 8 * static_cast<std::size_t>(ResolveThreadCount(args->threads));
+    for (std::size_t begin = 0; begin < todo.size(); begin += chunk) {
+      const std::size_t end = std::min(todo.size(), begin + chunk);
+      std::vector<navstudy::DeploymentSetup> part;
+      for (std::size_t k = begin; k < end; ++k) part.push_back(setups[todo[k]]);
+      std::vector<SocialNavDeployment> done = navstudy::DeployAll(
+          *planner, args->planner, part, args->samples, args->threads, &progress);
+      store.Put(done, args->replace);
+      for (std::size_t k = begin; k < end; ++k) deployments[todo[k]] = std::move(done[k - begin]);
+    }
     progress.Finish();
-    store.Put(deployments, args->replace);
 
     if (!args->quiet) {
       std::map<std::string, std::array<int, 3>> by_group;  // deployments, mispredicted, close
@@ -336,10 +359,11 @@ void AddSimulate(CLI::App* parent) {
       PrintTable({"group", "deployments", "mispredicted", "close_proximity"}, rows);
     }
     std::fprintf(stderr,
-                 "socialnav simulate: %zu deployments (%zu real from %zu track files) with planner "
-                 "%s, %d samples each, in %.2f s; store %s\n",
-                 deployments.size(), real.setups.size(), real.files.size(), args->planner.c_str(),
-                 args->samples, progress.ElapsedSeconds(), args->out.c_str());
+                 "socialnav simulate: %zu deployments (%zu real from %zu track files; %zu already "
+                 "in the store) with planner %s, %d samples each, in %.2f s; store %s\n",
+                 deployments.size(), real.setups.size(), real.files.size(),
+                 setups.size() - todo.size(), args->planner.c_str(), args->samples,
+                 progress.ElapsedSeconds(), args->out.c_str());
   });
 }
 

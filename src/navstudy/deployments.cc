@@ -303,6 +303,30 @@ SocialNavDeployment Deploy(const JointSampler& planner, const std::string& plann
   return d;
 }
 
+bool IsDeploymentOfSetup(const SocialNavDeployment& stored, const DeploymentSetup& setup,
+                         int num_samples) {
+  if (stored.num_samples != num_samples || stored.sample_seed != SampleSeedOf(setup.seed))
+    return false;
+  // What Deploy would make of `setup`, with the planner's part (the fields
+  // Deploy sets from the planner's decision) taken from `stored`.
+  SocialNavDeployment expected = setup;
+  expected.planner_spec = stored.planner_spec;
+  expected.planner_name = stored.planner_name;
+  expected.num_samples = num_samples;
+  expected.sample_seed = SampleSeedOf(setup.seed);
+  expected.samples_digest = stored.samples_digest;
+  expected.executed_sample = stored.executed_sample;
+  expected.prediction = stored.prediction;
+  expected.robot_headings_rad = stored.robot_headings_rad;
+  if (expected.robot_headings_rad.size() != setup.human_headings_rad.size()) return false;
+  try {
+    ComputeOutcome(StudyWorld(), &expected);
+    return DeploymentToJson(expected) == DeploymentToJson(stored);
+  } catch (const InvalidInput&) {  // the mix breaks a rule of the format: another setup
+    return false;
+  }
+}
+
 std::vector<SocialNavDeployment> DeployAll(const JointSampler& planner,
                                            const std::string& planner_spec,
                                            std::span<const DeploymentSetup> setups, int num_samples,

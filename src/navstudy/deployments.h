@@ -175,6 +175,15 @@ RealSetups MakeRealSetups(const std::vector<tracks::TrackFile>& files,
 SocialNavDeployment Deploy(const JointSampler& planner, const std::string& planner_spec,
                            const DeploymentSetup& setup, int num_samples);
 
+/// Whether `stored` is what Deploy(planner, spec, setup, num_samples) made of
+/// `setup` as far as the setup decides: the same id, kind, case, seed,
+/// context, observed human (headings, positions, intended goal, cue noise,
+/// track), number of samples and sample seed, and the outcome fields that
+/// follow from them and its executed plan (the planner is the store's, one per
+/// store). `socialnav simulate` skips such a deployment when it resumes.
+bool IsDeploymentOfSetup(const SocialNavDeployment& stored, const DeploymentSetup& setup,
+                         int num_samples);
+
 /// Deploy over every setup on `threads` workers (0 = all cores; results in
 /// setup order, identical whatever the thread count); `progress` (may be
 /// null) advances once per deployment.

@@ -114,6 +114,24 @@ TEST_F(DeploymentsTest, DeploymentsReplayFromTheStudySeedOnAnyThreadCount) {
   EXPECT_EQ(a[0].sample_seed, SampleSeedOf(DeploymentSeed(5, DeploymentKind::kCase, 0)));
 }
 
+// What a resumed `socialnav simulate` keeps: a stored deployment of the same
+// setup and number of samples, nothing else.
+TEST_F(DeploymentsTest, ADeploymentIsRecognisedAsItsSetupsOnly) {
+  const std::vector<DeploymentSetup> setups = RandomSetups(3, 5);
+  const std::vector<SocialNavDeployment> d =
+      DeployAll(planner_, "socialnav-rules", setups, 40, 1, nullptr);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    EXPECT_TRUE(IsDeploymentOfSetup(d[i], setups[i], 40)) << i;
+    EXPECT_FALSE(IsDeploymentOfSetup(d[i], setups[i], 41)) << i;  // other samples
+    EXPECT_FALSE(IsDeploymentOfSetup(d[i], setups[(i + 1) % 3], 40)) << i;
+  }
+  // The same id from another study seed (another human).
+  EXPECT_FALSE(IsDeploymentOfSetup(d[0], RandomSetups(1, 6)[0], 40));
+  DeploymentSetup moved = setups[0];
+  moved.human_positions_m.back().x_m += 1e-9;
+  EXPECT_FALSE(IsDeploymentOfSetup(d[0], moved, 40));
+}
+
 TEST(RandomSetupsTest, DrawTheCueAndTheGoalAndTheHumanFromTheGenerator) {
   const std::vector<DeploymentSetup> a = RandomSetups(200, 3);
   EXPECT_EQ(a.size(), 200u);
