@@ -48,4 +48,16 @@ if(HINDSIGHT_BUILD_TESTS)
   endif()
   hindsight_cli_test(hindsight_socialnav_cli_test test/socialnav_cli_test.cc)  # socialnav
   hindsight_cli_test(hindsight_perception_cli_test test/perception_cli_test.cc)  # perception
+  # kill -9 at random moments, rerun until done: the same outputs. Labels "cli"
+  # and "kill" (ctest -L kill), the second set once the tests are discovered:
+  # gtest_discover_tests cannot pass a list-valued property in PRE_TEST mode.
+  hindsight_cli_test(hindsight_kill_resume_test test/kill_resume_test.cc)
+  target_compile_definitions(hindsight_kill_resume_test PRIVATE
+    $<$<BOOL:${HINDSIGHT_WITH_TORCH}>:HINDSIGHT_WITH_TORCH>)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/hindsight_kill_resume_test_labels.cmake
+       "if(hindsight_kill_resume_test_TESTS)\n"
+       "  set_tests_properties(\${hindsight_kill_resume_test_TESTS} PROPERTIES LABELS \"cli;kill\")\n"
+       "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+               ${CMAKE_CURRENT_BINARY_DIR}/hindsight_kill_resume_test_labels.cmake)
 endif()

@@ -506,6 +506,9 @@ CaseStudyResult RunCaseStudy(const std::string& base_model, const std::string& d
         ft.loss = learned::LossWeights::Parse(j.loss);
         ft.unfreeze = result.unfreeze;
         ft.threads = 1;
+        // A job a kill interrupted continues from its last finished epoch
+        // (its partial checkpoint), to the same bytes.
+        ft.resume = true;
         const learned::Dataset data = Subset(all, j.scenes);
         const auto start = std::chrono::steady_clock::now();
         const std::string final_path = path("models/" + j.model + ".pt");
