@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -63,28 +65,11 @@ std::string_view NonFiniteLiteralAt(std::string_view text, std::size_t at, std::
 }
 
 // Parses JSON text; turns nlohmann's errors into one InvalidInput line.
+// Keys must be unique within an object (nlohmann would keep the last one
+// silently, e.g. two "a1" entries of `states`); nesting is bounded.
 Json ParseSceneJsonText(std::string_view text, const std::string& source) {
-  // Keys must be unique within an object (nlohmann would keep the last one
-  // silently, e.g. two "a1" entries of `states`); nesting is bounded.
-  std::vector<std::set<std::string>> keys;
-  const Json::parser_callback_t unique_keys = [&](int depth, Json::parse_event_t event,
-                                                  Json& parsed) {
-    if (event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start)
-      CheckJsonDepth(depth, source);
-    if (event == Json::parse_event_t::object_start) {
-      keys.emplace_back();
-    } else if (event == Json::parse_event_t::object_end) {
-      keys.pop_back();
-    } else if (event == Json::parse_event_t::key && !keys.empty()) {
-      const std::string key = parsed.get<std::string>();
-      if (!keys.back().insert(key).second)
-        ThrowInvalid("{}: {}duplicate key \"{}\" in one JSON object: keys must be unique", source,
-                     SceneHint(text, text.size()), key);
-    }
-    return true;
-  };
   try {
-    return Json::parse(text.begin(), text.end(), unique_keys);
+    return ParseBoundedJson(text, source, [&] { return SceneHint(text, text.size()); });
   } catch (const Json::parse_error& e) {
     // e.byte is 1-based: the character nlohmann could not read.
     std::size_t at = 0;
@@ -208,8 +193,17 @@ class Reader {
   Agent ParseAgent(const Json& j, const std::string& path) const;
   Replan ParseReplan(const Json& j, const std::string& path, const Deployment& d) const;
 
+  // The index of the agent with this id in `agents`, -1 when none (a hash
+  // lookup: a linear FindAgent per state and prediction made a scene of
+  // many agents quadratic to read).
+  int AgentIndex(const std::string& id) const {
+    const auto it = agent_index_.find(id);
+    return it == agent_index_.end() ? -1 : it->second;
+  }
+
   const std::string& source_;
   std::string scene_;
+  std::unordered_map<std::string, int> agent_index_;  ///< id -> index in agents
 };
 
 Lane Reader::ParseLane(const Json& j, const std::string& path) const {
@@ -276,7 +270,7 @@ Replan Reader::ParseReplan(const Json& j, const std::string& path, const Deploym
     for (const auto& [id, pj] : predictions->items()) {
       const std::string apath = ppath + "." + id;
       HumanPrediction p;
-      p.agent = d.FindAgent(id);
+      p.agent = AgentIndex(id);
       if (p.agent < 0) Fail(apath, BriefJson(pj), "no agent with this id in agents");
       Object(pj, apath);
       p.probs = Numbers(Required(pj, "probs", apath + ".probs"), apath + ".probs");
@@ -330,17 +324,21 @@ Deployment Reader::ParseScene(const Json& doc) {
     d.map.lanes.push_back(ParseLane(lanes[i], Index("map.lanes", i)));
 
   const Json& agents = Array(Required(doc, "agents", "agents"), "agents");
+  if (agents.size() > LogLimits::kMaxAgents)  // before any work per agent
+    Fail("agents", fmt::format("[{} agents]", agents.size()),
+         fmt::format("at most {} agents a scene", LogLimits::kMaxAgents));
   for (std::size_t i = 0; i < agents.size(); ++i)
     d.agents.push_back(ParseAgent(agents[i], Index("agents", i)));
   // Duplicate ids must be reported before `states` is matched to agents.
-  for (std::size_t i = 1; i < d.agents.size(); ++i)
-    if (d.FindAgent(d.agents[i].id) != static_cast<int>(i))
+  agent_index_.reserve(d.agents.size());
+  for (std::size_t i = 0; i < d.agents.size(); ++i)
+    if (!agent_index_.emplace(d.agents[i].id, static_cast<int>(i)).second)
       Fail(Index("agents", i) + ".id", fmt::format("\"{}\"", d.agents[i].id), "duplicate agent id");
 
   const Json& states = Object(Required(doc, "states", "states"), "states");
   for (const auto& [id, rows] : states.items()) {
     const std::string path = "states." + id;
-    const int index = d.FindAgent(id);
+    const int index = AgentIndex(id);
     if (index < 0) Fail(path, BriefJson(rows), "no agent with this id in agents");
     Array(rows, path);
     Agent& a = d.agents[index];
@@ -478,15 +476,56 @@ bool IsBlank(std::string_view line) {
   return line.find_first_not_of(" \t\r\n") == std::string_view::npos;
 }
 
+// "64 MiB": the size limit in messages.
+std::string DocumentLimit() { return fmt::format("{} MiB", LogLimits::kMaxDocumentBytes >> 20); }
+
+[[noreturn]] void ThrowDocumentTooLarge(const std::string& source, std::string_view what) {
+  ThrowInvalid(
+      "{}: {} is over {}, the most one scene's document may hold (docs/format.md \"Limits\"): "
+      "split the log into shorter scenes",
+      source, what, DocumentLimit());
+}
+
+// Reads one line of `in` (without its '\n') into `*line`; false at the end of
+// the stream. A line longer than LogLimits::kMaxDocumentBytes is refused
+// once that many bytes are read, so a huge line never sits in memory whole.
+bool ReadBoundedLine(std::istream& in, std::string* line, const std::string& origin) {
+  line->clear();
+  bool read = false;  // anything of a line, its '\n' included
+  std::array<char, 1 << 16> chunk;
+  for (;;) {
+    in.get(chunk.data(), chunk.size(), '\n');  // stops before '\n' or when the chunk is full
+    const auto n = static_cast<std::size_t>(in.gcount());
+    if (n > 0) {
+      read = true;
+      if (line->size() + n > LogLimits::kMaxDocumentBytes)
+        ThrowDocumentTooLarge(origin, "the line");
+      line->append(chunk.data(), n);
+    }
+    if (in.bad() || in.eof()) return read && !in.bad();
+    if (in.fail()) in.clear(in.rdstate() & ~std::ios::failbit);  // nothing before the '\n'
+    if (in.peek() == '\n') {
+      in.ignore(1);
+      return true;
+    }
+  }
+}
+
 }  // namespace
 
 Deployment ParseDeploymentJson(std::string_view text, const std::string& source) {
+  if (text.size() > LogLimits::kMaxDocumentBytes)
+    ThrowDocumentTooLarge(source, fmt::format("the document ({} bytes)", text.size()));
   return SceneFromJson(ParseSceneJsonText(text, source), source);
 }
 
 std::string WriteDeploymentJson(const Deployment& d, int indent) {
   ValidateScene(d, "export");
-  return SceneToJson(d).dump(indent);
+  std::string text = SceneToJson(d).dump(indent);
+  if (indent < 0 && text.size() > LogLimits::kMaxDocumentBytes)  // no reader would take it
+    ThrowDocumentTooLarge(fmt::format("export: scene \"{}\"", d.scene),
+                          fmt::format("its document ({} bytes)", text.size()));
+  return text;
 }
 
 void WriteDeploymentJsonLine(const Deployment& d, std::ostream& out) {
@@ -518,7 +557,7 @@ DeploymentFileReader::DeploymentFileReader(const std::filesystem::path& path)
 bool DeploymentFileReader::Next(Deployment* out) {
   if (layout_ == Layout::kDone || layout_ == Layout::kSingleDocument) return false;
   std::string line;
-  while (std::getline(in_, line)) {
+  while (ReadBoundedLine(in_, &line, fmt::format("{}:{}", path_, line_number_ + 1))) {
     ++line_number_;
     if (IsBlank(line)) continue;
     if (layout_ == Layout::kUnknown) {
@@ -527,6 +566,10 @@ bool DeploymentFileReader::Next(Deployment* out) {
       } else {
         // One document over many lines: the rest of the file belongs to it.
         layout_ = Layout::kSingleDocument;
+        std::error_code ec;
+        if (const auto bytes = std::filesystem::file_size(path_, ec);
+            !ec && bytes > LogLimits::kMaxDocumentBytes)
+          ThrowDocumentTooLarge(path_, fmt::format("the document ({} bytes)", bytes));
         std::ostringstream rest;
         rest << in_.rdbuf();
         std::string text(line_number_ - 1, '\n');  // keep line numbers of parse errors

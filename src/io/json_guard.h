@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -20,25 +21,18 @@ namespace hindsight {
 /// predictions, prediction, modes, mode, point).
 inline constexpr int kMaxJsonDepth = 64;
 
-/// Throws InvalidInput "<source>: JSON nested deeper than 64 levels ..." when
-/// a parser callback reports a container at `depth` >= kMaxJsonDepth (the
-/// outermost value is at depth 0); call it from the callback given to
-/// nlohmann's parse (JsonDepthGuard makes one).
-inline void CheckJsonDepth(int depth, const std::string& source) {
-  if (depth >= kMaxJsonDepth)
-    ThrowInvalid("{}: JSON nested deeper than {} levels: no hindsight format nests that deep",
-                 source, kMaxJsonDepth);
-}
-
-/// A parser callback that keeps every value and refuses deep nesting.
-inline nlohmann::ordered_json::parser_callback_t JsonDepthGuard(std::string source) {
-  return [source = std::move(source)](int depth, nlohmann::ordered_json::parse_event_t event,
-                                      nlohmann::ordered_json&) {
-    using Event = nlohmann::ordered_json::parse_event_t;
-    if (event == Event::object_start || event == Event::array_start) CheckJsonDepth(depth, source);
-    return true;
-  };
-}
+/// Parses `text` into a tree without nlohmann's callback parser, which
+/// scans a container's elements each time an object inside it ends (10⁶
+/// objects in one array took 220 s to read). Refuses with InvalidInput
+///   "<source>: JSON nested deeper than 64 levels: ..." at depth kMaxJsonDepth
+///   (the outermost value is at depth 0), and
+///   "<source>: <hint()>duplicate key "k" in one JSON object: keys must be unique"
+/// (nlohmann would keep the last of two keys silently). nlohmann's own
+/// failures (a syntax error: parse_error; a number beyond float64:
+/// out_of_range) propagate as its exceptions, for the caller to word.
+/// `hint` (may be empty) names the document in the duplicate-key message.
+nlohmann::ordered_json ParseBoundedJson(std::string_view text, const std::string& source,
+                                        const std::function<std::string()>& hint = {});
 
 /// nlohmann's message without its "[json.exception.parse_error.101] " tag.
 inline std::string JsonErrorText(const nlohmann::ordered_json::exception& e) {
@@ -47,7 +41,7 @@ inline std::string JsonErrorText(const nlohmann::ordered_json::exception& e) {
   return start == std::string::npos ? what : what.substr(start + 2);
 }
 
-/// Parses `text` with a depth guard. Throws InvalidInput
+/// ParseBoundedJson, and throws InvalidInput
 /// "<source>: not valid JSON: <nlohmann's reason>" for any failure of the
 /// parser: a syntax error, a number that overflows float64 ("1e999" is an
 /// out_of_range, not a parse_error, in nlohmann), nesting beyond
@@ -55,7 +49,7 @@ inline std::string JsonErrorText(const nlohmann::ordered_json::exception& e) {
 /// reader points at the literal) catch nlohmann's exceptions themselves.
 inline nlohmann::ordered_json ParseJsonText(std::string_view text, const std::string& source) {
   try {
-    return nlohmann::ordered_json::parse(text.begin(), text.end(), JsonDepthGuard(source));
+    return ParseBoundedJson(text, source);
   } catch (const nlohmann::ordered_json::exception& e) {
     ThrowInvalid("{}: not valid JSON: {}", source, JsonErrorText(e));
   }

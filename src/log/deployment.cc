@@ -145,6 +145,9 @@ class Checker {
   }
 
   void CheckAgents() const {
+    if (d_.agents.size() > LogLimits::kMaxAgents)
+      Fail("agents", fmt::format("[{} agents]", d_.agents.size()),
+           fmt::format("at most {} agents a scene", LogLimits::kMaxAgents));
     std::unordered_set<std::string> ids;
     int num_ego = 0;
     for (std::size_t i = 0; i < d_.agents.size(); ++i) {

@@ -176,6 +176,14 @@ struct LogLimits {
   static constexpr double kMaxDtS = 1e4;               ///< dt_s: under three hours a step
   static constexpr double kMaxRewardParam = 1e6;       ///< |reward.params.*|
   static constexpr double kMaxPredictedReward = 1e15;  ///< |predicted_rewards[*]|
+  /// Agents in one scene: a crowd of 10⁴ is far beyond any sensor's range.
+  static constexpr std::size_t kMaxAgents = 10'000;
+  /// Bytes of one scene's JSON document (a .json file, one JSON Lines line):
+  /// the reader holds the document's tree in memory, about 13 times its
+  /// size, so this bounds a reader's memory near 1 GB. A 20 s scene of 100
+  /// candidates over 30 steps and 12 humans is about 10 MiB; a longer log is
+  /// several scenes.
+  static constexpr std::size_t kMaxDocumentBytes = std::size_t{64} << 20;
 };
 
 /// True when `id` holds a control character (a line break, a tab): ids are

@@ -218,6 +218,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadJsonCase{"HugePredictedReward",
                     [](Json& j) { j["replans"][0]["predicted_rewards"][0] = -1e200; },
                     {"replans[0].predicted_rewards[0] = -1e+200: must be within ±1e+15"}},
+        BadJsonCase{"TooManyAgents",
+                    [](Json& j) {
+                      for (int i = 0; i <= 10000; ++i)
+                        j["agents"].push_back({{"id", "h" + std::to_string(i)},
+                                               {"type", "vehicle"},
+                                               {"length_m", 4.0},
+                                               {"width_m", 2.0}});
+                    },
+                    {"agents = [10004 agents]: at most 10000 agents a scene"}},
         // Fuzz findings (issue 14): read, then refused by score.
         BadJsonCase{"UnknownRewardParameter",
                     [](Json& j) { j["reward"]["params"]["w_cullision"] = 10; },
@@ -428,6 +437,43 @@ TEST(DeploymentFileReaderTest, NamesTheLineOfABadScene) {
   } catch (const InvalidInput& e) {
     EXPECT_THAT(e.what(), HasSubstr(path.string() + ":4: scene \"s3\": replans[1].executed = 7"));
   }
+  std::filesystem::remove(path);
+}
+
+// Issue 14: a 200 MB single-line JSON peaked at 3.4 GB in the parser; a
+// line over LogLimits::kMaxDocumentBytes is refused once that much is read,
+// and a scene document that large is refused before parsing.
+TEST(DeploymentFileReaderTest, ALineOverTheDocumentLimitIsRefusedWithItsNumber) {
+  const auto path = TempPath("huge.jsonl");
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << WriteDeploymentJson(SmallDeployment("s1")) << "\n";
+    out << "[" << std::string(LogLimits::kMaxDocumentBytes, ' ') << "]\n";
+  }
+  DeploymentFileReader reader(path);
+  Deployment d;
+  ASSERT_TRUE(reader.Next(&d));
+  EXPECT_EQ(ErrorOf([&] { reader.Next(&d); }),
+            path.string() +
+                ":2: the line is over 64 MiB, the most one scene's document may hold "
+                "(docs/format.md \"Limits\"): split the log into shorter scenes");
+  std::filesystem::remove(path);
+  EXPECT_THAT(ParseError(std::string(LogLimits::kMaxDocumentBytes + 1, ' ')),
+              HasSubstr("demo.json: the document (67108865 bytes) is over 64 MiB"));
+}
+
+// Lines are read in chunks: a line longer than a chunk, a last line without
+// '\n' and blank lines between scenes all read as before.
+TEST(DeploymentFileReaderTest, ReadsLongLinesAndALastLineWithoutANewline) {
+  const auto path = TempPath("long.jsonl");
+  Deployment big = SmallDeployment("big");
+  big.provenance.emplace_back("note", std::string(200000, 'x'));
+  WriteText(path,
+            WriteDeploymentJson(big) + "\n\n \n" + WriteDeploymentJson(SmallDeployment("s2")));
+  const std::vector<Deployment> scenes = ReadDeploymentFile(path);
+  ASSERT_EQ(scenes.size(), 2u);
+  EXPECT_EQ(scenes[0].provenance.back().second.size(), 200000u);
+  EXPECT_EQ(scenes[1].scene, "s2");
   std::filesystem::remove(path);
 }
 

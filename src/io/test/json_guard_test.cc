@@ -46,18 +46,55 @@ TEST(BriefJsonTest, DeepNestingCostsOnlyTheBudget) {
   EXPECT_EQ(BriefJson(j), std::string(57, '[') + "...");
 }
 
-TEST(JsonDepthGuardTest, AcceptsUpToTheLimitAndRefusesDeeper) {
-  EXPECT_NO_THROW(const Json j = Json::parse(Nested(kMaxJsonDepth), JsonDepthGuard("x.json")));
-  EXPECT_EQ(ErrorOf([] {
-              const Json j = Json::parse(Nested(kMaxJsonDepth + 1), JsonDepthGuard("x.json"));
-            }),
+TEST(ParseBoundedJsonTest, AcceptsUpToTheDepthLimitAndRefusesDeeper) {
+  EXPECT_NO_THROW(const Json j = ParseBoundedJson(Nested(kMaxJsonDepth), "x.json"));
+  EXPECT_EQ(ErrorOf([] { const Json j = ParseBoundedJson(Nested(kMaxJsonDepth + 1), "x.json"); }),
             "x.json: JSON nested deeper than 64 levels: no hindsight format nests that deep");
 }
 
-TEST(JsonDepthGuardTest, RefusesAHostileDepthWithoutCrashing) {
+TEST(ParseBoundedJsonTest, RefusesAHostileDepthWithoutCrashing) {
   const std::string text = R"({"a": )" + Nested(100000) + R"(, "b": 1})";
-  EXPECT_THAT(ErrorOf([&] { const Json j = Json::parse(text, JsonDepthGuard("x.json")); }),
+  EXPECT_THAT(ErrorOf([&] { const Json j = ParseBoundedJson(text, "x.json"); }),
               HasSubstr("nested deeper than 64 levels"));
+}
+
+TEST(ParseBoundedJsonTest, BuildsTheTreeNlohmannBuilds) {
+  const std::string text =
+      R"({"z": 1, "a": [1, -2, 18446744073709551615, 2.5e-3, "s\u00e9", true, null, {}, []],)"
+      R"( "m": {"k": [[1], {"x": {"y": [false]}}]}, "e": ""})";
+  const Json mine = ParseBoundedJson(text, "x.json");
+  EXPECT_EQ(mine, Json::parse(text));
+  EXPECT_EQ(mine.dump(), Json::parse(text).dump());  // key order kept
+  EXPECT_EQ(ParseBoundedJson("3", "x.json"), Json(3));
+}
+
+TEST(ParseBoundedJsonTest, RefusesARepeatedKeyWithTheHint) {
+  EXPECT_EQ(ErrorOf([] {
+              const Json j = ParseBoundedJson(R"({"a": {"k": 1, "k": 2}})", "x.json",
+                                              [] { return std::string("scene \"s\": "); });
+            }),
+            "x.json: scene \"s\": duplicate key \"k\" in one JSON object: keys must be unique");
+  // The same key in two objects is fine.
+  EXPECT_NO_THROW(const Json j = ParseBoundedJson(R"([{"k": 1}, {"k": 2}])", "x.json"));
+}
+
+// Regression (issue 14): nlohmann's callback parser scans an array at each
+// object that ends inside it, so 10⁶ agents took 220 s to read; the builder
+// is linear (this takes well under a second; quadratic, it took minutes).
+TEST(ParseBoundedJsonTest, ManyObjectsInOneArrayParse) {
+  std::string text = "[";
+  for (int i = 0; i < 200000; ++i) text += (i ? ",{\"id\":" : "{\"id\":") + std::to_string(i) + "}";
+  text += "]";
+  const Json j = ParseBoundedJson(text, "x.json");
+  ASSERT_EQ(j.size(), 200000u);
+  EXPECT_EQ(j.back()["id"], 199999);
+}
+
+TEST(ParseBoundedJsonTest, SyntaxErrorsAreNlohmannsToWord) {
+  EXPECT_THROW(const Json j = ParseBoundedJson("[1,", "x.json"), Json::parse_error);
+  EXPECT_THROW(const Json j = ParseBoundedJson("[1e999]", "x.json"), Json::out_of_range);
+  EXPECT_EQ(ErrorOf([] { const Json j = ParseJsonText("[1e999]", "x.json"); }),
+            "x.json: not valid JSON: number overflow parsing '1e999'");
 }
 
 }  // namespace
