@@ -183,30 +183,39 @@ struct KilledCommand {
 
 class KillResumeTest : public CliFixture {
  protected:
-  // The inputs, made once for the suite: a source store (4 scenes, no
-  // replans: training data), a deployment store of 6 scenes and its export
-  // (import's input), and a tiny base model (2 epochs).
-  static void SetUpTestSuite() {
-#ifndef HINDSIGHT_KILL_TEST_ASAN
-    inputs_ = new fs::path(fs::temp_directory_path() /
-                           ("hindsight_kill_resume_test-" + std::to_string(getpid())));
-    fs::remove_all(*inputs_);
-    fs::create_directories(*inputs_);
+  // The inputs, each made on first use (ctest runs every test in its own
+  // process): "src.db", a source store (4 scenes of 4 s, no replans:
+  // training data); "dep.jsonl", the export of a deployment store of 6 scenes
+  // (import's input); "base.pt", a tiny model trained 2 epochs on src.db.
+  static std::string Input(const std::string& name) {
+    if (inputs_ == nullptr) {
+      inputs_ = new fs::path(fs::temp_directory_path() /
+                             ("hindsight_kill_resume_test-" + std::to_string(getpid())));
+      fs::remove_all(*inputs_);
+      fs::create_directories(*inputs_);
+    }
+    const fs::path path = *inputs_ / name;
     auto run = [](const std::vector<std::string>& args) {
       const RunResult r = RunIn(*inputs_, args);
-      ASSERT_EQ(r.exit_code, kOk) << r.err;
+      EXPECT_EQ(r.exit_code, kOk) << "making an input: " << r.err;
     };
-    run({"simulate", "--behavior", "source", "--predictor", "cv", "--scenes", "4", "--duration",
-         "4", "--quiet", "--no-replans", "--out", "src.db"});
-    run({"simulate", "--scenes", "6", "--duration", "4", "--quiet", "--out", "dep.db"});
-    run({"export", "dep.db", "--out", "dep.jsonl"});
-#ifdef HINDSIGHT_WITH_TORCH
-    std::vector<std::string> train = {"train-predictor", "--data", "src.db", "--epochs", "2",
-                                      "--val-fraction",  "0.3",    "--out",  "base.pt"};
-    train.insert(train.end(), kTinyModel.begin(), kTinyModel.end());
-    run(train);
-#endif
-#endif
+    if (fs::exists(path)) return path.string();
+    if (name == "src.db") {
+      run({"simulate", "--behavior", "source", "--predictor", "cv", "--scenes", "4", "--duration",
+           "4", "--quiet", "--no-replans", "--out", "src.db"});
+    } else if (name == "dep.jsonl") {
+      run({"simulate", "--scenes", "6", "--duration", "4", "--quiet", "--out", "dep.db"});
+      run({"export", "dep.db", "--out", "dep.jsonl"});
+    } else if (name == "base.pt") {
+      std::vector<std::string> train = {
+          "train-predictor", "--data", Input("src.db"), "--epochs", "2",
+          "--val-fraction",  "0.3",    "--out",         "base.pt"};
+      train.insert(train.end(), kTinyModel.begin(), kTinyModel.end());
+      run(train);
+    } else {
+      ADD_FAILURE() << "no input " << name;
+    }
+    return path.string();
   }
   static void TearDownTestSuite() {
     if (inputs_ == nullptr) return;
@@ -215,7 +224,6 @@ class KillResumeTest : public CliFixture {
     delete inputs_;
     inputs_ = nullptr;
   }
-  static std::string Input(const std::string& name) { return (*inputs_ / name).string(); }
 
   void SetUp() override {
 #ifdef HINDSIGHT_KILL_TEST_ASAN
