@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "io/json_guard.h"
+#include "log/deployment.h"
 
 namespace hindsight {
 namespace {
@@ -58,8 +59,26 @@ void CheckWritable(const LongTable& t) {
       ThrowInvalid("score table: scene \"{}\" column {} = {}: values must be finite or NaN",
                    t.scenes[i / t.columns.size()], t.columns[i % t.columns.size()], t.values[i]);
   for (const std::string& s : t.scenes)
-    if (s.find_first_of("\r\n") != std::string::npos)
-      ThrowInvalid("score table: scene id \"{}\" contains a line break", s);
+    if (HasControlCharacter(s))
+      ThrowInvalid("score table: scene id {:?} contains a control character (a line break, a tab)",
+                   s);
+  for (const std::string& c : t.columns)
+    if (HasControlCharacter(c) || c.find_first_of(",\"") != std::string::npos)
+      ThrowInvalid("score table: column name {:?} must be printable without ',' or '\"'", c);
+}
+
+// A table read must be one that can be written again (a scene id with a
+// line break read from JSON would break the CSV): the reader's last check.
+// `source` replaces the writer's "score table" in the message.
+void CheckReadable(const LongTable& t, const std::string& source) {
+  try {
+    CheckWritable(t);
+  } catch (const InvalidInput& e) {
+    std::string what = e.what();
+    constexpr std::string_view kPrefix = "score table: ";
+    if (what.starts_with(kPrefix)) what = what.substr(kPrefix.size());
+    ThrowInvalid("{}: {}", source, what);
+  }
 }
 
 std::string CsvField(const std::string& s) {
@@ -244,6 +263,7 @@ LongTable FromCsv(std::string_view text, const std::string& source, bool steps) 
   }
   if (line_number == 0) ThrowInvalid("{}: empty file: expected \"# {} ...\"", source, t.format());
   if (expected_fields == 0) ThrowInvalid("{}: no header line", source);
+  CheckReadable(t, source);
   return t;
 }
 
@@ -319,6 +339,7 @@ LongTable FromJson(std::string_view text, const std::string& source, bool steps)
       }
     }
   }
+  CheckReadable(t, source);
   return t;
 }
 

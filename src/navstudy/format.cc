@@ -257,7 +257,7 @@ std::string CheckTrack(const TrackProvenance& t, int T) {
   if (!(std::isfinite(t.recording_rate_hz) && t.recording_rate_hz > 0.0))
     return fmt::format("track.recording_rate_hz = {}: must be finite and > 0", t.recording_rate_hz);
   if (t.interpolation != "none" && t.interpolation != "linear")
-    return fmt::format("track.interpolation = \"{}\": must be \"none\" or \"linear\"",
+    return fmt::format("track.interpolation = {:?}: must be \"none\" or \"linear\"",
                        t.interpolation);
   if (!(std::isfinite(t.noise_stddev_m) && t.noise_stddev_m >= 0.0))
     return fmt::format("track.noise_stddev_m = {}: must be finite and >= 0", t.noise_stddev_m);
@@ -308,8 +308,8 @@ std::string ValidateDeployment(const SocialNavDeployment& d) {
   const int T = world.num_steps();
   if (std::string why = CheckId(d.id); !why.empty()) return why;
   if ((d.kind == DeploymentKind::kCase) != !d.case_name.empty())
-    return fmt::format("case = \"{}\": required for kind \"case\" only (kind = \"{}\")",
-                       d.case_name, ToString(d.kind));
+    return fmt::format("case = {:?}: required for kind \"case\" only (kind = \"{}\")", d.case_name,
+                       ToString(d.kind));
   if (!(d.context.behaviour_cue >= 0.0 && d.context.behaviour_cue <= 1.0))
     return fmt::format("context.behaviour_cue = {}: must be in [0, 1]", d.context.behaviour_cue);
   if (d.context.robot_goal != 0 && d.context.robot_goal != 1)
@@ -319,7 +319,7 @@ std::string ValidateDeployment(const SocialNavDeployment& d) {
   if (d.num_samples < 1)
     return fmt::format("planner.num_samples = {}: must be >= 1", d.num_samples);
   if (!IsDigest(d.samples_digest))
-    return fmt::format("planner.samples_digest = \"{}\": must be \"fnv1a64:\" and 16 hex digits",
+    return fmt::format("planner.samples_digest = {:?}: must be \"fnv1a64:\" and 16 hex digits",
                        d.samples_digest);
   if (d.executed_sample < 0 || d.executed_sample >= d.num_samples)
     return fmt::format("planner.executed_sample = {}: must be in [0, num_samples = {})",

@@ -132,6 +132,26 @@ TEST(ScoreFilesTest, RejectsMalformedJsonNamingTheField) {
               HasSubstr("s.json: not valid JSON"));
 }
 
+// Fuzz finding (issue 14): a JSON table with a line break in a scene id was
+// read, then refused when written (with the id quoted raw over two lines).
+// A table the readers accept can always be written again.
+TEST(ScoreFilesTest, RefusesWhatCouldNotBeWrittenAgain) {
+  std::string bad = ScoreTableToJson(SmallTable());
+  bad.replace(bad.find("truck-0007"), 10, "truck\\n0007");
+  EXPECT_EQ(ErrorOf([&] { ParseScoreTableJson(bad, "s.json"); }),
+            "s.json: scene id \"truck\\n0007\" contains a control character (a line break, a "
+            "tab)");
+  std::string comma = ScoreTableToJson(SmallTable());
+  for (std::size_t at; (at = comma.find("\"grm_avg\"")) != std::string::npos;)
+    comma.replace(at, 9, "\"grm,avg\"");
+  EXPECT_THAT(ErrorOf([&] { ParseScoreTableJson(comma, "s.json"); }),
+              HasSubstr("s.json: column name \"grm,avg\" must be printable without ','"));
+  ScoreTable tab = SmallTable();
+  tab.scenes[0] = "a\tb";
+  EXPECT_THAT(ErrorOf([&] { ScoreTableToCsv(tab); }),
+              HasSubstr("score table: scene id \"a\\tb\" contains a control character"));
+}
+
 TEST(ScoreFilesTest, RefusesToWriteInfinity) {
   ScoreTable t = SmallTable();
   t.values[1] = std::numeric_limits<double>::infinity();
