@@ -44,9 +44,13 @@ for t in "${targets[@]}"; do
   fi
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  # Seconds it ran: libFuzzer's "Done N runs in S second(s)", or about
+  # executions / rate when a finding stopped it.
+  ran=$({ grep -o 'Done [0-9]* runs in [0-9]* second' "$log" || true; } | tail -1 | awk '{print $5}')
+  if [[ -z "$ran" && -n "$runs" && "${rate:-0}" -gt 0 ]]; then ran="~$((runs / rate))"; fi
   edges=$({ grep -o 'cov: [0-9]*' "$log" || true; } | tail -1 | cut -d' ' -f2)
   corpus=$(find "$bin/corpus/$t" -type f | wc -l)
-  printf '%-16s %8s %12s %8s %8s %8s %s\n' "$t" "$seconds" "${runs:-?}" "${rate:-?}" \
+  printf '%-16s %8s %12s %8s %8s %8s %s\n' "$t" "${ran:-?}" "${runs:-?}" "${rate:-?}" \
     "${edges:-?}" "$corpus" "$result"
 done
 exit "$found"

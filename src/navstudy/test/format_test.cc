@@ -63,6 +63,13 @@ TEST(FormatTest, RefusesAnIdWithALineBreakQuotedEscaped) {
             "x.json: id = \"case\\nx\": must be printable without ',' (it is a --scene list item)");
 }
 
+// Fuzz finding (issue 14): the rules quoted user strings raw.
+TEST(FormatTest, QuotesStringsEscapedInRuleMessages) {
+  EXPECT_EQ(ErrorAfter([](Json& j) { j["planner"]["samples_digest"] = "fn\nv"; }),
+            "x.json: deployment \"case-close-proximity\": planner.samples_digest = \"fn\\nv\": "
+            "must be \"fnv1a64:\" and 16 hex digits");
+}
+
 TEST(FormatTest, ADeploymentRoundTripsByteForByte) {
   const SocialNavDeployment& d = CloseProximityCase();
   EXPECT_EQ(ValidateDeployment(d), "");
