@@ -31,6 +31,8 @@ if(HINDSIGHT_BUILD_TESTS)
   hindsight_cli_test(hindsight_cli_test test/cli_test.cc)                # every command
   target_link_libraries(hindsight_cli_test PRIVATE SQLite::SQLite3)       # tampers with stores
   hindsight_cli_test(hindsight_render_cli_test test/render_cli_test.cc)  # render
+  # A full disk, a read-only folder, a store that is a folder, no parent folder.
+  hindsight_cli_test(hindsight_resources_cli_test test/resources_cli_test.cc)
   # The LibTorch plugin seen from outside: who loads it, and what a missing or
   # foreign one does (two stand-in shared libraries).
   hindsight_cli_test(hindsight_plugin_cli_test test/plugin_cli_test.cc)

@@ -552,6 +552,9 @@ void WriteDeploymentFile(const std::filesystem::path& path, std::span<const Depl
 DeploymentFileReader::DeploymentFileReader(const std::filesystem::path& path)
     : path_(path.string()), in_(path, std::ios::binary) {
   if (!in_) ThrowIo("{}: cannot open: {}", path_, std::strerror(errno));
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))  // opens, then fails on the first read
+    ThrowIo("{}: is a directory, not a file of scenes", path_);
 }
 
 bool DeploymentFileReader::Next(Deployment* out) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <array>
 #include <bit>
@@ -702,7 +703,31 @@ DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mo
     ThrowIo("{}: no such store file", impl->path);
   if (std::filesystem::is_directory(path, ec))
     ThrowIo("{}: is a directory, not a store file", impl->path);
+  if (mode == Mode::kCreate && !std::filesystem::exists(path, ec)) {
+    const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+    if (!std::filesystem::is_directory(folder, ec))
+      ThrowIo("{}: cannot create the store: there is no folder {}", impl->path, folder.string());
+    if (::access(folder.c_str(), W_OK) != 0)
+      ThrowIo("{}: cannot create the store in {} ({})", impl->path, folder.string(),
+              std::strerror(errno));
+  }
   if (impl->read_only) RollBackHotJournal(impl->path);
+  const bool creating = mode == Mode::kCreate && !std::filesystem::exists(path, ec);
+  try {
+    return OpenWith(std::move(impl), mode);
+  } catch (const Error&) {
+    // A store this call was to create and could not (a full disk): no
+    // empty file is left behind to be taken for a store.
+    std::error_code ignored;
+    if (creating && std::filesystem::file_size(path, ignored) == 0) {
+      std::filesystem::remove(path, ignored);
+      std::filesystem::remove(path.string() + "-journal", ignored);
+    }
+    throw;
+  }
+}
+
+DeploymentStore DeploymentStore::OpenWith(std::unique_ptr<Impl> impl, Mode mode) {
   int flags = SQLITE_OPEN_NOMUTEX;
   flags |= impl->read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   if (mode == Mode::kCreate) flags |= SQLITE_OPEN_CREATE;

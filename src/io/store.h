@@ -64,7 +64,9 @@ class DeploymentStore {
   /// (kReadOnly, kReadWrite) or cannot be opened, InvalidInput with
   /// "<path>: not a hindsight store (<why>)" when it is not SQLite, lacks the
   /// meta row or has another format, and "<path>: corrupt store (<why>)" when it
-  /// is truncated.
+  /// is truncated. kCreate without a folder to create it in, or in a folder
+  /// it may not write, is an IoError naming the folder; a store it was to
+  /// create and could not (a full disk) leaves no file behind.
   static DeploymentStore Open(const std::filesystem::path& path, Mode mode);
 
   DeploymentStore(DeploymentStore&&) noexcept;
@@ -112,6 +114,9 @@ class DeploymentStore {
  private:
   struct Impl;
   explicit DeploymentStore(std::unique_ptr<Impl> impl);
+  // Open's second half: opens the file SQLite-side, creates the schema when
+  // asked, checks it is a store.
+  static DeploymentStore OpenWith(std::unique_ptr<Impl> impl, Mode mode);
   bool Put(const Deployment& d, bool replace, bool skip_if_stored);
   std::unique_ptr<Impl> impl_;
 };
