@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string_view>
 #include <unordered_set>
 
@@ -26,6 +27,36 @@ int Deployment::FindAgent(const std::string& id) const {
 bool HasControlCharacter(std::string_view id) {
   return std::any_of(id.begin(), id.end(),
                      [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; });
+}
+
+bool IsUtf8(std::string_view text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const auto* end = p + text.size();
+  while (p < end) {
+    const unsigned char c = *p;
+    int extra = 0;
+    std::uint32_t code = 0, min = 0;
+    if (c < 0x80) {
+      ++p;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      extra = 1, code = c & 0x1F, min = 0x80;
+    } else if ((c & 0xF0) == 0xE0) {
+      extra = 2, code = c & 0x0F, min = 0x800;
+    } else if ((c & 0xF8) == 0xF0) {
+      extra = 3, code = c & 0x07, min = 0x10000;
+    } else {
+      return false;  // a continuation byte first, or 0xF8..0xFF
+    }
+    if (end - p <= extra) return false;
+    for (int i = 1; i <= extra; ++i) {
+      if ((p[i] & 0xC0) != 0x80) return false;
+      code = (code << 6) | (p[i] & 0x3F);
+    }
+    if (code < min || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return false;
+    p += extra + 1;
+  }
+  return true;
 }
 
 std::string FieldErrorMessage(const std::string& source, const std::string& scene,
@@ -93,7 +124,15 @@ class Checker {
     Fail(field(), fmt::format("[{}, {}]", p.x_m, p.y_m), kPointBounds);
   }
 
+  // Every string of a log is text (a store's could be any bytes).
+  void Text(const std::string& field, const std::string& value) const {
+    if (!IsUtf8(value)) Fail(field, "<bytes that are not UTF-8>", "must be UTF-8 text");
+  }
+
   void Run() const {
+    if (!IsUtf8(d_.scene))
+      throw InvalidInput(FieldErrorMessage(source_, "", "scene", "<bytes that are not UTF-8>",
+                                           "must be UTF-8 text"));
     if (d_.scene.empty()) Fail("scene", "\"\"", "must be a non-empty string");
     if (HasControlCharacter(d_.scene))  // quoted escaped, without a prefix
       throw InvalidInput(FieldErrorMessage(
@@ -124,6 +163,7 @@ class Checker {
       const std::string& id = d_.map.lanes[i].id;
       const std::string f = fmt::format("map.lanes[{}].id", i);
       if (id.empty()) Fail(f, "\"\"", "must be a non-empty string");
+      Text(f, id);
       if (!ids.insert(id).second) Fail(f, Quote(id), "duplicate lane id");
     }
     for (std::size_t i = 0; i < d_.map.lanes.size(); ++i) {
@@ -154,6 +194,8 @@ class Checker {
       const Agent& a = d_.agents[i];
       const std::string f = fmt::format("agents[{}]", i);
       if (a.id.empty()) Fail(f + ".id", "\"\"", "must be a non-empty string");
+      Text(f + ".id", a.id);
+      Text(f + ".type", a.type);
       if (!ids.insert(a.id).second) Fail(f + ".id", Quote(a.id), "duplicate agent id");
       Size(f + ".length_m", a.size.length_m);
       Size(f + ".width_m", a.size.width_m);
@@ -175,7 +217,10 @@ class Checker {
 
   void CheckReward() const {
     if (d_.reward.name.empty()) Fail("reward.name", "\"\"", "must be a non-empty string");
+    Text("reward.name", d_.reward.name);
     std::unordered_set<std::string> names;
+    for (std::size_t i = 0; i < d_.reward.params.size(); ++i)
+      Text(fmt::format("reward.params (name {})", i), d_.reward.params[i].first);
     for (const auto& [name, value] : d_.reward.params) {
       if (!names.insert(name).second)
         Fail("reward.params." + name, fmt::format("{}", value), "duplicate parameter");
@@ -187,6 +232,7 @@ class Checker {
     std::unordered_set<std::string> names;
     for (const auto& [name, value] : d_.closed_loop) {
       if (name.empty()) Fail("closed_loop", "\"\"", "measure names must be non-empty");
+      Text("closed_loop (a name)", name);
       if (!names.insert(name).second)
         Fail("closed_loop." + name, fmt::format("{}", value), "duplicate measure");
       Finite("closed_loop." + name, value);
@@ -194,6 +240,8 @@ class Checker {
     names.clear();
     for (const auto& [key, value] : d_.provenance) {
       if (key.empty()) Fail("provenance", "\"\"", "keys must be non-empty");
+      Text("provenance (a key)", key);
+      Text("provenance." + key, value);
       if (!names.insert(key).second)
         Fail("provenance." + key, fmt::format("\"{}\"", value), "duplicate key");
     }

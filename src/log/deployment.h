@@ -191,6 +191,11 @@ struct LogLimits {
 /// rule for scene ids here and for social-navigation deployment ids).
 bool HasControlCharacter(std::string_view id);
 
+/// True when `text` is well-formed UTF-8 (no stray or truncated sequence, no
+/// overlong form, no surrogate, nothing above U+10FFFF): every string of a
+/// log is, since JSON text is Unicode and a store's text must export.
+bool IsUtf8(std::string_view text);
+
 /// Formats a field error in the house style (used by the parsers too):
 ///   "<source>: scene "<scene>": <field> = <value>: <rule>".
 std::string FieldErrorMessage(const std::string& source, const std::string& scene,

@@ -91,6 +91,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 INSTANTIATE_TEST_SUITE_P(
     Rules, ValidateDeploymentRejects,
     ::testing::Values(
+        // Fuzz finding (issue 14): a store's text is any bytes; nlohmann then
+        // threw type_error.316 on export.
+        BrokenCase{"AgentIdNotUtf8",
+                   [](Deployment& d) { d.agents[1].id = "a\xff"; },
+                   {"agents[1].id = <bytes that are not UTF-8>: must be UTF-8 text"}},
+        BrokenCase{"ProvenanceNotUtf8",
+                   [](Deployment& d) { d.provenance.emplace_back("tool", "\xc3"); },
+                   {"provenance.tool = <bytes that are not UTF-8>"}},
         BrokenCase{"ExecutedOutOfRange",
                    [](Deployment& d) { d.replans[1].executed = 120; },
                    {"replans[1].executed = 120: must be in [0, 3) (the number of candidates)"}},
@@ -186,6 +194,16 @@ INSTANTIATE_TEST_SUITE_P(
         BrokenCase{
             "EmptyRewardName", [](Deployment& d) { d.reward.name.clear(); }, {"reward.name"}}),
     [](const auto& info) { return std::string(info.param.name); });
+
+TEST(IsUtf8Test, AcceptsWellFormedTextOnly) {
+  for (const char* good : {"", "abc", "caf\xc3\xa9", "\xe2\x82\xac", "\xf0\x9f\x9a\x97",
+                           "\xef\xbf\xbf", "\xf4\x8f\xbf\xbf"})
+    EXPECT_TRUE(IsUtf8(good)) << good;
+  for (const char* bad :
+       {"\xff", "\x80", "caf\xc3", "\xc0\xaf" /* overlong '/' */, "\xe0\x80\xaf" /* overlong */,
+        "\xed\xa0\x80" /* surrogate */, "\xf4\x90\x80\x80" /* above U+10FFFF */, "\xe2\x82"})
+    EXPECT_FALSE(IsUtf8(bad)) << bad;
+}
 
 TEST(ValidateDeploymentTest, EmptySceneIdIsNamedWithoutScenePrefix) {
   Deployment d = SmallDeployment();
