@@ -37,6 +37,16 @@ void Check(std::string_view text, Parse parse, Write write) {
   }
 }
 
+// A step table's reader and writer also carry the parameters.
+template <typename Parse, typename Write>
+void CheckSteps(std::string_view text, Parse parse, Write write) {
+  ScoreParams params;
+  Check(
+      text,
+      [&](std::string_view s, const std::string& source) { return parse(s, source, &params); },
+      [&](const StepTable& t) { return write(t, params); });
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -49,26 +59,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 1:
       Check(text, ParseScoreTableJson, [](const ScoreTable& t) { return ScoreTableToJson(t); });
       break;
-    case 2: {
-      ScoreParams params;
-      Check(
-          text,
-          [&](std::string_view s, const std::string& source) {
-            return ParseStepTableCsv(s, source, &params);
-          },
-          [&](const StepTable& t) { return StepTableToCsv(t, params); });
+    case 2:
+      CheckSteps(text, ParseStepTableCsv, StepTableToCsv);
       break;
-    }
-    default: {
-      ScoreParams params;
-      Check(
-          text,
-          [&](std::string_view s, const std::string& source) {
-            return ParseStepTableJson(s, source, &params);
-          },
-          [&](const StepTable& t) { return StepTableToJson(t, params); });
+    default:
+      CheckSteps(text, ParseStepTableJson, StepTableToJson);
       break;
-    }
   }
   return 0;
 }
