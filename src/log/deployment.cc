@@ -156,6 +156,14 @@ class Checker {
   void Text(const std::string& field, const std::string& value) const {
     if (!IsUtf8(value)) Fail(field, "<bytes that are not UTF-8>", "must be UTF-8 text");
   }
+  // Names and ids are printable text: they are keys of the log, appear in
+  // field paths and messages, and reach other code (the reward registry).
+  void Name(const std::string& field, const std::string& value) const {
+    Text(field, value);
+    if (HasControlCharacter(value))
+      Fail(field, fmt::format("{:?}", value),
+           "must not contain control characters (line breaks, tabs)");
+  }
 
   void Run() const {
     if (!IsUtf8(d_.scene))
@@ -191,7 +199,7 @@ class Checker {
       const std::string& id = d_.map.lanes[i].id;
       const std::string f = fmt::format("map.lanes[{}].id", i);
       if (id.empty()) Fail(f, "\"\"", "must be a non-empty string");
-      Text(f, id);
+      Name(f, id);
       if (!ids.insert(id).second) Fail(f, Quote(id), "duplicate lane id");
     }
     for (std::size_t i = 0; i < d_.map.lanes.size(); ++i) {
@@ -222,8 +230,8 @@ class Checker {
       const Agent& a = d_.agents[i];
       const std::string f = fmt::format("agents[{}]", i);
       if (a.id.empty()) Fail(f + ".id", "\"\"", "must be a non-empty string");
-      Text(f + ".id", a.id);
-      Text(f + ".type", a.type);
+      Name(f + ".id", a.id);
+      Name(f + ".type", a.type);
       if (!ids.insert(a.id).second) Fail(f + ".id", Quote(a.id), "duplicate agent id");
       Size(f + ".length_m", a.size.length_m);
       Size(f + ".width_m", a.size.width_m);
@@ -245,10 +253,10 @@ class Checker {
 
   void CheckReward() const {
     if (d_.reward.name.empty()) Fail("reward.name", "\"\"", "must be a non-empty string");
-    Text("reward.name", d_.reward.name);
+    Name("reward.name", d_.reward.name);
     std::unordered_set<std::string> names;
     for (std::size_t i = 0; i < d_.reward.params.size(); ++i)
-      Text(fmt::format("reward.params (name {})", i), d_.reward.params[i].first);
+      Name(fmt::format("reward.params (name {})", i), d_.reward.params[i].first);
     for (const auto& [name, value] : d_.reward.params) {
       if (!names.insert(name).second)
         Fail("reward.params." + name, fmt::format("{}", value), "duplicate parameter");
@@ -260,7 +268,7 @@ class Checker {
     std::unordered_set<std::string> names;
     for (const auto& [name, value] : d_.closed_loop) {
       if (name.empty()) Fail("closed_loop", "\"\"", "measure names must be non-empty");
-      Text("closed_loop (a name)", name);
+      Name("closed_loop (a name)", name);
       if (!names.insert(name).second)
         Fail("closed_loop." + name, fmt::format("{}", value), "duplicate measure");
       Finite("closed_loop." + name, value);
@@ -268,7 +276,7 @@ class Checker {
     names.clear();
     for (const auto& [key, value] : d_.provenance) {
       if (key.empty()) Fail("provenance", "\"\"", "keys must be non-empty");
-      Text("provenance (a key)", key);
+      Name("provenance (a key)", key);
       Text("provenance." + key, value);
       if (!names.insert(key).second)
         Fail("provenance." + key, fmt::format("\"{}\"", value), "duplicate key");

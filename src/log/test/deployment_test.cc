@@ -101,9 +101,10 @@ INSTANTIATE_TEST_SUITE_P(
                    {"provenance.tool = <bytes that are not UTF-8>"}},
         // Fuzz finding (issue 14): a key of the log in a field path broke
         // the message over two lines.
-        BrokenCase{"ParameterNameWithALineBreak",
-                   [](Deployment& d) { d.reward.params.emplace_back("w_c\nx", 1e9); },
-                   {"reward.params.w_c\\nx = 1000000000: must be within"}},
+        BrokenCase{
+            "ParameterNameWithALineBreak",
+            [](Deployment& d) { d.reward.params.emplace_back("w_c\nx", 1e9); },
+            {"reward.params (name ", ") = \"w_c\\nx\": must not contain control characters"}},
         BrokenCase{"ExecutedOutOfRange",
                    [](Deployment& d) { d.replans[1].executed = 120; },
                    {"replans[1].executed = 120: must be in [0, 3) (the number of candidates)"}},
