@@ -149,8 +149,9 @@ struct ModelFile {
 /// Opens the checkpoint at `path` and checks that it is a `format` file.
 /// Throws IoError "<path>: no such model file" when there is no file,
 /// InvalidInput "<path>: not a <format> checkpoint (...)" for garbage, a
-/// truncated file or a missing entry, and InvalidInput "<path>: format
-/// \"<found>\": expected \"<format>\"" for another kind of checkpoint.
+/// truncated or damaged file (learned::ReadModelFile) or a missing entry,
+/// and InvalidInput "<path>: format \"<found>\": expected \"<format>\"" for
+/// another kind of checkpoint.
 void OpenModelFile(const std::string& path, const std::string& format, ModelFile* file);
 
 /// The config of `file`, parsed by Config::FromJson; its InvalidInput is

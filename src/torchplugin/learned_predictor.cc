@@ -3,8 +3,6 @@
 #include <fmt/format.h>
 #include <torch/script.h>
 
-#include <filesystem>
-#include <fstream>
 #include <memory>
 #include <sstream>
 
@@ -14,6 +12,9 @@
 
 namespace hindsight::learned {
 namespace {
+
+// What messages call a TorchScript file: "<path>: not a TorchScript module (...)".
+constexpr const char* kTorchScriptWhat = "TorchScript module";
 
 // Runs a model on a batch: mode logits [N, K], positions [N, A, K, H, 2].
 using Runner = std::function<std::pair<torch::Tensor, torch::Tensor>(const Batch&)>;
@@ -90,27 +91,14 @@ class TensorPredictor final : public Predictor {
   double dt_s_;
 };
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: no such model file", path));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 }  // namespace
 
 namespace torch_impl {
 
 PredictorFactory MakeLearnedPredictorFactory(const std::string& path) {
-  {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-      throw IoError(fmt::format("{}: no such model file", path));
-  }
-  Checkpoint first = LoadCheckpoint(path);  // checks the file once
-  const ModelConfig config = first.config;
-  auto bytes = std::make_shared<const std::string>(ReadFile(path));
+  // Read and checked once (ReadModelFile); each predictor loads these bytes.
+  auto bytes = std::make_shared<const std::string>(ReadModelFile(path, kCheckpointWhat));
+  const ModelConfig config = ParseCheckpoint(*bytes, path).config;
   const std::string name = "learned:" + path;
   return [bytes, config, name]() -> std::unique_ptr<Predictor> {
     UseOneTorchThread();
@@ -130,13 +118,13 @@ PredictorFactory MakeLearnedPredictorFactory(const std::string& path) {
 }
 
 PredictorFactory MakeTorchScriptPredictorFactory(const std::string& path) {
-  auto bytes = std::make_shared<const std::string>(ReadFile(path));
+  auto bytes = std::make_shared<const std::string>(ReadModelFile(path, kTorchScriptWhat));
   auto load = [bytes, path]() {
     std::istringstream in(*bytes);
     try {
       return torch::jit::load(in);
-    } catch (const c10::Error& e) {
-      ThrowInvalid("{}: not a TorchScript module ({})", path, e.what_without_backtrace());
+    } catch (const std::exception& e) {  // c10::Error, and the TorchScript parser's errors
+      ThrowInvalid("{}: not a {} ({})", path, kTorchScriptWhat, TorchReason(e));
     }
   };
   {

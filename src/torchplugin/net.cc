@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +14,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/zip_check.h"
 
 // OpenBLAS's thread control, when the system BLAS is OpenBLAS (weak: absent
 // with another BLAS).
@@ -145,16 +147,56 @@ void SaveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::
   }
 }
 
-void LoadArchive(const std::string& path, const std::string& what,
-                 torch::serialize::InputArchive* archive) {
+std::string ReadModelFile(const std::string& path, const std::string& what) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw IoError(fmt::format("{}: no such model file", path));
-  try {
-    archive->load_from(path);
-  } catch (const c10::Error& e) {
-    ThrowInvalid("{}: not a {} ({})", path, what, e.what_without_backtrace());
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw IoError(fmt::format("{}: cannot read the model file ({})", path, ec.message()));
+  if (size > kMaxModelFileBytes)
+    ThrowInvalid("{}: {} bytes, more than the 2 GiB a model file may have", path, size);
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  std::ifstream in(path, std::ios::binary);
+  in.read(bytes.data(), static_cast<std::streamsize>(size));
+  // One more byte must not be there (the file grew while read: refused as
+  // damaged below if it shrank).
+  if (!in || in.gcount() != static_cast<std::streamsize>(size) || in.peek() != EOF)
+    throw IoError(fmt::format(
+        "{}: cannot read the model file ({})", path,
+        in.bad() ? std::strerror(errno != 0 ? errno : EIO) : "it changed while being read"));
+  CheckStoredZip(bytes, path, what);
+  return bytes;
+}
+
+std::string TorchReason(const std::exception& e) {
+  const auto* c10_error = dynamic_cast<const c10::Error*>(&e);
+  const std::string text = c10_error != nullptr ? c10_error->what_without_backtrace() : e.what();
+  constexpr std::size_t kMaxChars = 300;
+  std::string out;
+  for (const char c : text) {
+    if (std::isspace(static_cast<unsigned char>(c)) != 0) {
+      if (!out.empty() && out.back() != ' ') out += ' ';
+    } else {
+      out += c;
+    }
+    if (out.size() > kMaxChars) return out.substr(0, kMaxChars) + "...";
   }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+void LoadArchiveFromBytes(const std::string& bytes, const std::string& path,
+                          const std::string& what, torch::serialize::InputArchive* archive) {
+  try {
+    archive->load_from(bytes.data(), bytes.size());
+  } catch (const std::exception& e) {  // c10::Error, and the TorchScript parser's errors
+    ThrowInvalid("{}: not a {} ({})", path, what, TorchReason(e));
+  }
+}
+
+void LoadArchive(const std::string& path, const std::string& what,
+                 torch::serialize::InputArchive* archive) {
+  LoadArchiveFromBytes(ReadModelFile(path, what), path, what, archive);
 }
 
 std::string ReadArchiveString(torch::serialize::InputArchive& archive, const std::string& key,
@@ -182,7 +224,7 @@ void LoadModuleWeights(torch::serialize::InputArchive& archive, const std::strin
   try {
     module.load(weights);
   } catch (const c10::Error& e) {
-    ThrowInvalid("{}: the weights do not fit its config ({})", path, e.what_without_backtrace());
+    ThrowInvalid("{}: the weights do not fit its config ({})", path, TorchReason(e));
   }
   for (const auto& p : module.named_parameters())
     if (p.value().sizes().vec() != shapes[p.key()])
@@ -273,14 +315,18 @@ void LoadAdamState(torch::serialize::InputArchive& archive, torch::optim::Adam* 
       }
     }
   } catch (const c10::Error& e) {
-    ThrowInvalid("{}: cannot read the optimiser state ({})", path, e.what_without_backtrace());
+    ThrowInvalid("{}: cannot read the optimiser state ({})", path, TorchReason(e));
   }
 }
 
 Checkpoint LoadCheckpoint(const std::string& path) {
-  constexpr const char* kWhat = "hindsight predictor checkpoint";
+  return ParseCheckpoint(ReadModelFile(path, kCheckpointWhat), path);
+}
+
+Checkpoint ParseCheckpoint(const std::string& bytes, const std::string& path) {
+  constexpr const char* kWhat = kCheckpointWhat;
   torch::serialize::InputArchive ar;
-  LoadArchive(path, kWhat, &ar);
+  LoadArchiveFromBytes(bytes, path, kWhat, &ar);
   if (const std::string format = ReadArchiveString(ar, "format", path, kWhat);
       format != kCheckpointFormat)
     ThrowInvalid("{}: format \"{}\": expected \"{}\"", path, format, kCheckpointFormat);

@@ -92,11 +92,21 @@ void SaveAdamState(const torch::optim::Adam& optimizer, torch::serialize::Output
 void LoadAdamState(torch::serialize::InputArchive& archive, torch::optim::Adam* optimizer,
                    const std::string& path);
 
-/// Reads a checkpoint written by SaveCheckpoint. Throws IoError when the
-/// file cannot be read, InvalidInput when it is not a hindsight predictor
-/// checkpoint (wrong format tag, missing entries, weights that do not fit
-/// its config).
+/// What messages call a predictor checkpoint: "<path>: not a hindsight
+/// predictor checkpoint (...)".
+inline constexpr const char* kCheckpointWhat = "hindsight predictor checkpoint";
+
+/// Reads a checkpoint written by SaveCheckpoint (ReadModelFile, then
+/// ParseCheckpoint). Throws IoError when the file cannot be read,
+/// InvalidInput when it is not a hindsight predictor checkpoint (a damaged
+/// file, wrong format tag, missing entries, weights that do not fit its
+/// config).
 Checkpoint LoadCheckpoint(const std::string& path);
+
+/// The checkpoint in `bytes`, the content of `path` as ReadModelFile(path,
+/// kCheckpointWhat) returned it (so that a caller who keeps the bytes reads
+/// the file once). Throws InvalidInput naming `path` like LoadCheckpoint.
+Checkpoint ParseCheckpoint(const std::string& bytes, const std::string& path);
 
 /// Stacks per-sample features into a padded batch (A = the largest sample).
 /// `plans[i]` is sample i's [H, kPlanValues] ego plan.
@@ -119,10 +129,35 @@ void UseOneTorchThread();
 /// files. Throws IoError "<path>: cannot write the checkpoint (<reason>)".
 void SaveArchiveAtomically(torch::serialize::OutputArchive& archive, const std::string& path);
 
-/// Reads the torch archive at `path` into `*archive`. Throws IoError "<path>:
-/// no such model file" when `path` is not a regular file, InvalidInput
-/// "<path>: not a <what> (<torch's reason>)" when torch cannot read it
-/// (garbage, a truncated file).
+/// The most bytes a model file may have: the loaders read it whole, and
+/// check it, before torch sees any of it.
+inline constexpr std::uint64_t kMaxModelFileBytes = std::uint64_t{2} << 30;  // 2 GiB
+
+/// The bytes of the model file at `path` (a checkpoint or a TorchScript
+/// module), read whole and checked by CheckStoredZip (core/zip_check.h): no
+/// byte of a truncated or damaged file reaches torch, whose zip and pickle
+/// readers are not hardened against them (issue 14). Throws IoError "<path>:
+/// no such model file" when `path` is not a regular file, "<path>: cannot
+/// read the model file (<reason>)"; InvalidInput "<path>: <N> bytes, more
+/// than the 2 GiB a model file may have" and "<path>: not a <what> (damaged:
+/// <reason>)".
+std::string ReadModelFile(const std::string& path, const std::string& what);
+
+/// The message of an exception torch threw, on one line (runs of white space,
+/// line breaks included, become one space; at most 300 characters), without
+/// c10's backtrace.
+std::string TorchReason(const std::exception& e);
+
+/// Reads the torch archive in `bytes` (from ReadModelFile(path, what)) into
+/// `*archive`. Throws InvalidInput "<path>: not a <what> (<torch's reason>)"
+/// when torch cannot read it.
+void LoadArchiveFromBytes(const std::string& bytes, const std::string& path,
+                          const std::string& what, torch::serialize::InputArchive* archive);
+
+/// Reads the torch archive at `path` into `*archive`: ReadModelFile, then
+/// LoadArchiveFromBytes (and throws as they do: IoError "<path>: no such
+/// model file", InvalidInput "<path>: not a <what> (...)" for garbage, a
+/// truncated or damaged file).
 void LoadArchive(const std::string& path, const std::string& what,
                  torch::serialize::InputArchive* archive);
 
