@@ -47,6 +47,13 @@ std::string FormatDouble(double v) {
   return std::string(buf, r.ptr);
 }
 
+// Column names are printable without ',' or '"' (they head a CSV column and
+// name fields in messages); `where` prefixes the error.
+void CheckColumnName(const std::string& c, std::string_view where) {
+  if (HasControlCharacter(c) || c.find_first_of(",\"") != std::string::npos)
+    ThrowInvalid("{}: column name {:?} must be printable without ',' or '\"'", where, c);
+}
+
 void CheckWritable(const LongTable& t) {
   if (t.values.size() != t.num_rows() * t.columns.size())
     ThrowInvalid("score table: {} values for {} rows x {} columns", t.values.size(), t.num_rows(),
@@ -62,9 +69,7 @@ void CheckWritable(const LongTable& t) {
     if (HasControlCharacter(s))
       ThrowInvalid("score table: scene id {:?} contains a control character (a line break, a tab)",
                    s);
-  for (const std::string& c : t.columns)
-    if (HasControlCharacter(c) || c.find_first_of(",\"") != std::string::npos)
-      ThrowInvalid("score table: column name {:?} must be printable without ',' or '\"'", c);
+  for (const std::string& c : t.columns) CheckColumnName(c, "score table");
 }
 
 // A table read must be one that can be written again (a scene id with a
@@ -238,6 +243,7 @@ LongTable FromCsv(std::string_view text, const std::string& source, bool steps) 
           ThrowInvalid("{}: header column {} = \"{}\": must be \"{}\"", where, k + 1,
                        fields.size() > k ? fields[k] : "", keys[k]);
       t.columns.assign(fields.begin() + keys.size(), fields.end());
+      for (const std::string& c : t.columns) CheckColumnName(c, where);
       expected_fields = fields.size();
       continue;
     }
@@ -307,6 +313,7 @@ LongTable FromJson(std::string_view text, const std::string& source, bool steps)
   for (const Json& c : columns) {
     if (!c.is_string()) fail("columns", columns, "must be an array of strings");
     t.columns.push_back(c.get<std::string>());
+    CheckColumnName(t.columns.back(), source);  // before a message names a field after it
   }
   const char* rows_key = steps ? "rows" : "scenes";
   const Json& rows = get(doc, rows_key);

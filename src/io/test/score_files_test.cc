@@ -146,6 +146,12 @@ TEST(ScoreFilesTest, RefusesWhatCouldNotBeWrittenAgain) {
     comma.replace(at, 9, "\"grm,avg\"");
   EXPECT_THAT(ErrorOf([&] { ParseScoreTableJson(comma, "s.json"); }),
               HasSubstr("s.json: column name \"grm,avg\" must be printable without ','"));
+  // Fuzz finding: a column name with a line break in "columns" reached a
+  // message about a row's values before the end-of-read check.
+  std::string broken = ScoreTableToJson(SmallTable());
+  broken.replace(broken.find("\"grm_avg\""), 9, "\"grm\\navg\"");
+  EXPECT_EQ(ErrorOf([&] { ParseScoreTableJson(broken, "s.json"); }),
+            "s.json: column name \"grm\\navg\" must be printable without ',' or '\"'");
   ScoreTable tab = SmallTable();
   tab.scenes[0] = "a\tb";
   EXPECT_THAT(ErrorOf([&] { ScoreTableToCsv(tab); }),
