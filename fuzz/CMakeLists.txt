@@ -46,3 +46,4 @@ hindsight_fuzz_target(socialnav_log DEPS hindsight::navstudy DICT json.dict
 hindsight_fuzz_target(score_table DEPS hindsight::io DICT json.dict SEEDS ${seeds}/score_table)
 hindsight_fuzz_target(tracks DEPS hindsight::tracks SEEDS ${seeds}/tracks)
 hindsight_fuzz_target(store DEPS hindsight::io SEEDS ${seeds}/store)
+hindsight_fuzz_target(model_file DEPS hindsight::core SEEDS ${seeds}/model_file)

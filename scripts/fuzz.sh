@@ -3,7 +3,7 @@
 # "Fuzzing"). Usage:
 #   scripts/fuzz.sh [seconds-per-target [target ...]]
 # (default 3600 s each, every target: deployment_json deployment_file
-# socialnav_log score_table tracks store). Builds the preset "fuzz" (clang,
+# socialnav_log score_table tracks store model_file). Builds the preset "fuzz" (clang,
 # libFuzzer, ASan + UBSan), then runs the targets one after another, each on
 # one core with the seed corpus of fuzz/corpus/<target> and the growing corpus
 # kept in build/fuzz/fuzz/corpus/<target> (a rerun continues from it). A
@@ -20,7 +20,7 @@ shift || true
 [[ "$seconds" =~ ^[0-9]+$ && "$seconds" -gt 0 ]] ||
   { echo "fuzz.sh: seconds-per-target must be a positive integer, got '$seconds'" >&2; exit 2; }
 targets=("$@")
-((${#targets[@]})) || targets=(deployment_json deployment_file socialnav_log score_table tracks store)
+((${#targets[@]})) || targets=(deployment_json deployment_file socialnav_log score_table tracks store model_file)
 "$repo/scripts/setup.sh" fuzz clang libclang-rt-14-dev
 bin="$repo/build/fuzz/fuzz"
 logs="$bin/logs"
@@ -32,7 +32,7 @@ for t in "${targets[@]}"; do
   [[ -x "$exe" ]] || { echo "fuzz.sh: no target '$t' (no $exe)" >&2; exit 2; }
   mkdir -p "$bin/corpus/$t"
   dict=()
-  [[ "$t" == tracks || "$t" == store ]] || dict=(-dict="$repo/fuzz/json.dict")
+  [[ "$t" == tracks || "$t" == store || "$t" == model_file ]] || dict=(-dict="$repo/fuzz/json.dict")
   log="$logs/$t.log"
   result=ok
   if ! ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
