@@ -32,7 +32,7 @@ class BoundedBuilder {
   }
   bool key(Json::string_t& k) {
     if (!keys_.back().insert(k).second)
-      ThrowInvalid("{}: {}duplicate key \"{}\" in one JSON object: keys must be unique", source_,
+      ThrowInvalid("{}: {}duplicate key {:?} in one JSON object: keys must be unique", source_,
                    hint_ ? hint_() : std::string(), k);
     // Appended, not looked up: ordered_map's operator[] searches the object
     // linearly, and the key is known to be new.

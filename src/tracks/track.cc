@@ -124,8 +124,14 @@ std::vector<Track> BuildTracks(std::vector<Row> rows, const std::string& file, T
             "line {})",
             file, r.line, agent, r.frame, frame_step, first.frame, first.line);
     }
-    const std::size_t n =
-        static_cast<std::size_t>((agent_rows.back().frame - first.frame) / frame_step) + 1;
+    const std::int64_t span = (agent_rows.back().frame - first.frame) / frame_step;
+    if (span >= static_cast<std::int64_t>(kMaxTrackSamples))
+      ThrowInvalid(
+          "{}:{}: agent {} frame {}: the track would span {} samples from frame {} (line {}): at "
+          "most {} a track",
+          file, agent_rows.back().line, agent, agent_rows.back().frame, span + 1, first.frame,
+          first.line, kMaxTrackSamples);
+    const auto n = static_cast<std::size_t>(span) + 1;
     Track t;
     t.id = std::to_string(agent);
     t.source_file = file;

@@ -38,6 +38,12 @@ inline constexpr int kEthUcyFrameStep = 10;
 /// ... and one step of 10 frame ids is 0.4 s (2.5 Hz).
 inline constexpr double kEthUcyStepS = 0.4;
 
+/// The most samples a loaded track may span, first to last frame (gaps
+/// included): 9 hours at CITR's 29.97 Hz, 111 at ETH/UCY's 2.5 Hz. A frame id
+/// far from the agent's others is a broken file, and its grid would not fit
+/// in memory.
+inline constexpr std::size_t kMaxTrackSamples = 1'000'000;
+
 /// One agent's recorded positions on a uniform time grid.
 ///
 /// Invariants (checked by Validate()): all per-sample vectors have size();

@@ -74,6 +74,10 @@ TEST(ParseBoundedJsonTest, RefusesARepeatedKeyWithTheHint) {
                                               [] { return std::string("scene \"s\": "); });
             }),
             "x.json: scene \"s\": duplicate key \"k\" in one JSON object: keys must be unique");
+  // Fuzz finding (issue 14): the key is quoted escaped.
+  EXPECT_EQ(
+      ErrorOf([] { const Json j = ParseBoundedJson("{\"b\\na\": 1, \"b\\na\": 2}", "x.json"); }),
+      "x.json: duplicate key \"b\\na\" in one JSON object: keys must be unique");
   // The same key in two objects is fine.
   EXPECT_NO_THROW(const Json j = ParseBoundedJson(R"([{"k": 1}, {"k": 2}])", "x.json"));
 }

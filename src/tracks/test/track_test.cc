@@ -172,6 +172,10 @@ TEST_F(TrackFileTest, MalformedEthUcyFilesNameFileAndLine) {
        ":2: agent 1 frame 15: frame ids must step by 10 (the agent's first frame is 0 at line 1)"},
       {"0\t1\t0\t0\n0\t1\t1\t1\n", ":2: agent 1 frame 0 repeats line 1"},
       {"\n\n", ": no data rows"},
+      // Fuzz finding (issue 14): the grid of a far frame asked for 1.2 TB.
+      {"0\t1\t0\t0\n10000000000\t1\t0\t0\n",
+       ":2: agent 1 frame 10000000000: the track would span 1000000001 samples from frame 0 "
+       "(line 1): at most 1000000 a track"},
   };
   int i = 0;
   for (const Case& c : cases) {
