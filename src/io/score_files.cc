@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/atomic_file.h"
@@ -54,6 +55,16 @@ void CheckColumnName(const std::string& c, std::string_view where) {
     ThrowInvalid("{}: column name {:?} must be printable without ',' or '\"'", where, c);
 }
 
+// Every column name valid (CheckColumnName) and no two alike (a JSON row
+// is an object keyed by them).
+void CheckColumns(const std::vector<std::string>& columns, std::string_view where) {
+  std::set<std::string_view> seen;
+  for (const std::string& c : columns) {
+    CheckColumnName(c, where);
+    if (!seen.insert(c).second) ThrowInvalid("{}: column {:?} appears twice", where, c);
+  }
+}
+
 void CheckWritable(const LongTable& t) {
   if (t.values.size() != t.num_rows() * t.columns.size())
     ThrowInvalid("score table: {} values for {} rows x {} columns", t.values.size(), t.num_rows(),
@@ -69,7 +80,7 @@ void CheckWritable(const LongTable& t) {
     if (HasControlCharacter(s))
       ThrowInvalid("score table: scene id {:?} contains a control character (a line break, a tab)",
                    s);
-  for (const std::string& c : t.columns) CheckColumnName(c, "score table");
+  CheckColumns(t.columns, "score table");
 }
 
 // A table read must be one that can be written again (a scene id with a
@@ -243,7 +254,7 @@ LongTable FromCsv(std::string_view text, const std::string& source, bool steps) 
           ThrowInvalid("{}: header column {} = \"{}\": must be \"{}\"", where, k + 1,
                        fields.size() > k ? fields[k] : "", keys[k]);
       t.columns.assign(fields.begin() + keys.size(), fields.end());
-      for (const std::string& c : t.columns) CheckColumnName(c, where);
+      CheckColumns(t.columns, where);
       expected_fields = fields.size();
       continue;
     }
@@ -313,8 +324,8 @@ LongTable FromJson(std::string_view text, const std::string& source, bool steps)
   for (const Json& c : columns) {
     if (!c.is_string()) fail("columns", columns, "must be an array of strings");
     t.columns.push_back(c.get<std::string>());
-    CheckColumnName(t.columns.back(), source);  // before a message names a field after it
   }
+  CheckColumns(t.columns, source);  // before a message names a field after them
   const char* rows_key = steps ? "rows" : "scenes";
   const Json& rows = get(doc, rows_key);
   if (!rows.is_array()) fail(rows_key, rows, "must be an array");

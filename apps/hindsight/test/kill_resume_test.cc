@@ -35,6 +35,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -119,10 +120,11 @@ struct Attempt {
 };
 
 // Runs `hindsight args...` in `dir` (stdin and stdout /dev/null, stderr to
-// `err_path`) and kills it with SIGKILL after `kill_after_s` seconds unless
-// it ended before.
+// `err_path`) and kills it with SIGKILL after `kill_after_s` seconds, or as
+// soon as `kill_now` (when given) returns true, unless it ended before.
 Attempt RunKillingAfter(const fs::path& dir, const std::vector<std::string>& args,
-                        double kill_after_s, const fs::path& err_path) {
+                        double kill_after_s, const fs::path& err_path,
+                        const std::function<bool()>& kill_now = {}) {
   // Everything the child needs is built before the fork.
   std::vector<std::string> words = {HINDSIGHT_CLI};
   words.insert(words.end(), args.begin(), args.end());
@@ -155,7 +157,7 @@ Attempt RunKillingAfter(const fs::path& dir, const std::vector<std::string>& arg
   for (;;) {
     const pid_t r = ::waitpid(pid, &status, WNOHANG);
     if (r == pid) break;
-    if (Clock::now() >= deadline) {
+    if (Clock::now() >= deadline || (kill_now && kill_now())) {
       ::kill(pid, SIGKILL);
       ::waitpid(pid, &status, 0);
       // It may have ended on its own just before: then it was not killed.
@@ -326,6 +328,32 @@ class KillResumeTest : public CliFixture {
       ++completed;
       moments += " |";
       RemoveOutputs();
+    }
+    // A command that writes its first output late in its run (finetune:
+    // after ~75 % of it) may see none of the random kills land after that;
+    // then one more kill, as soon as it has written a file (not a
+    // temporary), so that a resume is always exercised.
+    const auto wrote_something = [&] {
+      std::error_code ec;
+      for (const auto& e : fs::recursive_directory_iterator(Path("out"), ec))
+        if (e.is_regular_file(ec) &&
+            e.path().filename().string().find(".tmp.") == std::string::npos)
+          return true;
+      return false;
+    };
+    for (int tries = 0; kills_after_output == 0 && tries < 3; ++tries) {
+      const Attempt a =
+          RunKillingAfter(dir_, c.args, 20 * uninterrupted_s + 10, err, wrote_something);
+      ++attempts;
+      if (a.killed) {
+        ++kills;
+        kills_after_output += wrote_something() ? 1 : 0;
+        moments += " killed@written";
+        continue;
+      }
+      ASSERT_EQ(a.exit_code, kOk) << "a run failed (seed " << seed << ":" << moments
+                                  << "): " << ReadFile(err);
+      RemoveOutputs();  // it finished before the kill landed: try again
     }
     t0 = Clock::now();
     r = Run(c.args);

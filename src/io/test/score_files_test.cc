@@ -152,6 +152,14 @@ TEST(ScoreFilesTest, RefusesWhatCouldNotBeWrittenAgain) {
   broken.replace(broken.find("\"grm_avg\""), 9, "\"grm\\navg\"");
   EXPECT_EQ(ErrorOf([&] { ParseScoreTableJson(broken, "s.json"); }),
             "s.json: column name \"grm\\navg\" must be printable without ',' or '\"'");
+  // Fuzz finding: a column named twice read as two columns, then wrote one.
+  std::string twice = ScoreTableToJson(SmallTable());
+  twice.replace(twice.find("\"ade_avg\""), 9, "\"grm_avg\"");
+  EXPECT_EQ(ErrorOf([&] { ParseScoreTableJson(twice, "s.json"); }),
+            "s.json: column \"grm_avg\" appears twice");
+  EXPECT_THAT(
+      ErrorOf([&] { ParseScoreTableCsv("# hindsight.scores/1\nscene,a,a\nx,1,2\n", "s.csv"); }),
+      HasSubstr("column \"a\" appears twice"));
   ScoreTable tab = SmallTable();
   tab.scenes[0] = "a\tb";
   EXPECT_THAT(ErrorOf([&] { ScoreTableToCsv(tab); }),
