@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "geometry/polyline_grid.h"
 
 namespace hindsight {
 
@@ -27,9 +28,10 @@ double DistanceToPolyline(const Point2& p, std::span<const Point2> polyline);
 ///
 /// A uniform grid covers the polylines' bounding box plus a margin; each cell
 /// keeps only the segments that can be nearest to some point of the cell
-/// (those whose bounding box lies within U of the cell, U an upper bound of
-/// the nearest distance over the cell), so a query scans a handful of
-/// segments. Points outside the grid, or in cells far from every polyline,
+/// (those whose bounding box lies within U of the cell, U = the smallest over
+/// segments of the largest distance from a cell corner: distance to a segment
+/// is convex, so U bounds the nearest distance over the cell), so a query
+/// scans a handful of segments. Points outside the grid, or in cells far from every polyline,
 /// fall back to the full scan. Building costs O(segments x cells within the
 /// margin of a segment).
 class PolylineIndex {
@@ -49,23 +51,18 @@ class PolylineIndex {
   /// Reference answer by scanning every segment (tests and oracles).
   Nearest QueryBruteForce(const Point2& p) const;
   bool empty() const { return segments_.empty(); }
+  /// The raw layout, for vectorised queries; valid while this index lives.
+  PolylineGrid grid() const;
 
  private:
-  // A segment a -> a + v with 1/|v|² precomputed (0 for a point): the
-  // squared distance to it needs no division.
-  struct Segment {
-    double ax, ay, vx, vy, inv_len2;
-    int polyline;
-    static Segment Of(const Point2& a, const Point2& b, int polyline);
-    double DistanceSquared(const Point2& p) const;
-  };
+  using Segment = PolylineSegment;
   std::vector<Segment> segments_;
   double cell_m_ = 1.5;
   double inv_cell_m_ = 1.0 / 1.5;
   double origin_x_ = 0.0, origin_y_ = 0.0;
   long nx_ = 0, ny_ = 0;
   std::vector<std::size_t> cell_start_;  // CSR: cell c -> [start[c], start[c+1]) in cell_segments_
-  std::vector<Segment> cell_segments_;   // copies of the segments, ascending index within a cell
+  std::vector<Segment> cell_segments_;   // copies of the segments, nearest the cell's centre first
   std::vector<std::uint8_t> cell_scan_;  // 1: the cell is answered by the full scan
 };
 

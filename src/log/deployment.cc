@@ -134,6 +134,25 @@ class Checker {
     return std::abs(p.x_m) <= LogLimits::kMaxCoordinateM &&
            std::abs(p.y_m) <= LogLimits::kMaxCoordinateM;
   }
+  // Whether every row is InBounds: one pass without early exit or branches
+  // (it vectorises; these are the bulk of a scene), the failing row found
+  // only when there is one.
+  static bool AllInBounds(std::span<const State> rows) {
+    using L = LogLimits;
+    bool ok = true;
+    for (const State& s : rows)
+      ok &= (std::abs(s.x_m) <= L::kMaxCoordinateM) & (std::abs(s.y_m) <= L::kMaxCoordinateM) &
+            (std::abs(s.heading_rad) <= L::kMaxHeadingRad) &
+            (std::abs(s.speed_mps) <= L::kMaxSpeedMps);
+    return ok;
+  }
+  static bool AllInBounds(std::span<const Point2> points) {
+    bool ok = true;
+    for (const Point2& p : points)
+      ok &= (std::abs(p.x_m) <= LogLimits::kMaxCoordinateM) &
+            (std::abs(p.y_m) <= LogLimits::kMaxCoordinateM);
+    return ok;
+  }
   static constexpr std::string_view kStateBounds =
       "must be 4 finite numbers: |x|, |y| <= 1e+07 m, |heading| <= 1e+06 rad, |speed| <= 1000 m/s";
   static constexpr std::string_view kPointBounds = "must be 2 finite numbers: |x|, |y| <= 1e+07 m";
@@ -305,10 +324,11 @@ class Checker {
     if (rp.candidates.size() != kh)
       Fail(f + ".candidates", fmt::format("{} rows", rp.candidates.size()),
            fmt::format("must hold K x H = {} x {} rows", rp.num_candidates, rp.horizon));
-    for (std::size_t i = 0; i < kh; ++i)
-      FiniteState(
-          [&] { return fmt::format("{}.candidates[{}][{}]", f, i / rp.horizon, i % rp.horizon); },
-          rp.candidates[i]);
+    if (!AllInBounds(rp.candidates))
+      for (std::size_t i = 0; i < kh; ++i)
+        FiniteState(
+            [&] { return fmt::format("{}.candidates[{}][{}]", f, i / rp.horizon, i % rp.horizon); },
+            rp.candidates[i]);
     if (rp.executed < 0 || rp.executed >= rp.num_candidates)
       Fail(f + ".executed", fmt::format("{}", rp.executed),
            fmt::format("must be in [0, {}) (the number of candidates)", rp.num_candidates));
@@ -339,10 +359,11 @@ class Checker {
         Finite(field, p.probs[m]);
         Fail(field, fmt::format("{}", p.probs[m]), "must be >= 0");
       }
-      for (std::size_t i = 0; i < p.modes.size(); ++i)
-        FinitePoint(
-            [&] { return fmt::format("{}.modes[{}][{}]", pf, i / p.horizon, i % p.horizon); },
-            p.modes[i]);
+      if (!AllInBounds(p.modes))
+        for (std::size_t i = 0; i < p.modes.size(); ++i)
+          FinitePoint(
+              [&] { return fmt::format("{}.modes[{}][{}]", pf, i / p.horizon, i % p.horizon); },
+              p.modes[i]);
     }
     if (rp.predicted_rewards)
       for (std::size_t i = 0; i < rp.predicted_rewards->size(); ++i)

@@ -1,5 +1,7 @@
 #include "map/road_map.h"
 
+#include <algorithm>
+
 namespace hindsight {
 
 int RoadMap::FindLane(const std::string& id) const {
@@ -14,6 +16,7 @@ LaneLocator::LaneLocator(const RoadMap& map) {
   for (const auto& lane : map.lanes) {
     lines.push_back(lane.centerline);
     widths_m_.push_back(lane.width_m);
+    min_width_m_ = std::min(min_width_m_, lane.width_m);
   }
   index_ = PolylineIndex(std::move(lines));
 }

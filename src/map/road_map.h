@@ -1,6 +1,7 @@
 // The road map of a scene: lanes as centreline polylines (docs/method.md §4.1 `map`).
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,10 +50,18 @@ class LaneLocator {
   /// The same answer by scanning every segment (the exact oracle's path).
   Nearest QueryBruteForce(const Point2& p) const;
   bool empty() const { return index_.empty(); }
+  /// The index's raw layout (polyline i is lane i), for vectorised queries
+  /// (reward/lane_kernel.h); valid while this locator lives.
+  PolylineGrid grid() const { return index_.grid(); }
+  /// Lane widths by lane index, [lanes].
+  const double* widths_m() const { return widths_m_.data(); }
+  /// The narrowest lane's width (+inf without lanes).
+  double min_width_m() const { return min_width_m_; }
 
  private:
   PolylineIndex index_;
   std::vector<double> widths_m_;
+  double min_width_m_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace hindsight

@@ -57,4 +57,12 @@ void SumsScalar(const Input& in, double* sums);
 void SumsAvx2(const Input& in, double* sums);
 void SumsAvx512(const Input& in, double* sums);
 
+/// cos[i] and sin[i] of angle[i] for i < n, by the approximation the kernel
+/// applies to the candidates' headings (about 1e-7 absolute for |angle| <=
+/// π; the caller wraps), for the other boxes' headings. n is a multiple of
+/// kBlock (the caller pads).
+void CosSinScalar(const float* angle, int n, float* cos, float* sin);
+void CosSinAvx2(const float* angle, int n, float* cos, float* sin);
+void CosSinAvx512(const float* angle, int n, float* cos, float* sin);
+
 }  // namespace hindsight::collision_kernel

@@ -2,6 +2,7 @@
 // translation unit per instruction set with
 //   HS_LANES  lanes per vector (1, 8 or 16)
 //   HS_FUNC   the function to define (SumsScalar, SumsAvx2, SumsAvx512)
+//   HS_COSSIN the cosine and sine function to define (CosSinScalar, ...)
 // and compiled with -ffp-contract=off, so that every build performs the same
 // IEEE-754 single-precision operations in the same order: lane i of a vector
 // computes exactly what the scalar build computes for candidate i. Only GCC
@@ -143,6 +144,15 @@ void HS_FUNC(const Input& in, double* sums) {
       total += __builtin_convertvector(step_sum, D);
     }
     __builtin_memcpy(sums + k0, &total, sizeof total);
+  }
+}
+
+void HS_COSSIN(const float* angle, int n, float* cos, float* sin) {
+  for (int i = 0; i < n; i += W) {
+    F c, s;
+    CosSin(Load(angle + i), &c, &s);
+    __builtin_memcpy(cos + i, &c, sizeof c);
+    __builtin_memcpy(sin + i, &s, sizeof s);
   }
 }
 

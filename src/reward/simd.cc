@@ -114,4 +114,39 @@ void CollisionSums(const collision_kernel::Input& in, double* sums, SimdIsa isa)
   }
 }
 
+void KernelCosSin(const float* angle, int n, float* cos, float* sin, SimdIsa isa) {
+  HINDSIGHT_CHECK(SimdIsaAvailable(isa) && n % collision_kernel::kBlock == 0);
+  switch (isa) {
+    case SimdIsa::kScalar:
+      return collision_kernel::CosSinScalar(angle, n, cos, sin);
+#if HS_X86
+    case SimdIsa::kAvx2:
+      return collision_kernel::CosSinAvx2(angle, n, cos, sin);
+    case SimdIsa::kAvx512:
+      return collision_kernel::CosSinAvx512(angle, n, cos, sin);
+#else
+    default:
+      break;
+#endif
+  }
+}
+
+void LaneExcessSums(const lane_kernel::Input& in, double* sums, SimdIsa isa) {
+  HINDSIGHT_CHECK(SimdIsaAvailable(isa));
+  HINDSIGHT_CHECK(in.grid.num_segments > 0 && in.padded_candidates % lane_kernel::kBlock == 0);
+  switch (isa) {
+    case SimdIsa::kScalar:
+      return lane_kernel::ExcessSumsScalar(in, sums);
+#if HS_X86
+    case SimdIsa::kAvx2:
+      return lane_kernel::ExcessSumsAvx2(in, sums);
+    case SimdIsa::kAvx512:
+      return lane_kernel::ExcessSumsAvx512(in, sums);
+#else
+    default:
+      break;
+#endif
+  }
+}
+
 }  // namespace hindsight

@@ -1,4 +1,5 @@
-// Which build of the float32 collision kernel (collision_kernel.h) runs:
+// Which build of the float32 collision kernel (collision_kernel.h) and of the
+// float64 lane kernel (lane_kernel.h) runs:
 // chosen at run time from what the CPU supports, or forced with the
 // environment variable HINDSIGHT_SIMD=scalar|avx2|avx512 (to check on one
 // machine what another would compute: every build gives the same bits).
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "reward/collision_kernel.h"
+#include "reward/lane_kernel.h"
 
 namespace hindsight {
 
@@ -35,5 +37,9 @@ void ForceSimdIsa(std::optional<SimdIsa> isa);
 
 /// collision_kernel::Sums* of `isa` (precondition: SimdIsaAvailable(isa)).
 void CollisionSums(const collision_kernel::Input& in, double* sums, SimdIsa isa);
+/// collision_kernel::CosSin* of `isa` (same preconditions).
+void KernelCosSin(const float* angle, int n, float* cos, float* sin, SimdIsa isa);
+/// lane_kernel::ExcessSums* of `isa` (precondition: SimdIsaAvailable(isa)).
+void LaneExcessSums(const lane_kernel::Input& in, double* sums, SimdIsa isa);
 
 }  // namespace hindsight

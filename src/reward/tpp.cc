@@ -46,12 +46,17 @@ void ProgressAndControl(const RewardContext& ctx, std::span<const State> e, doub
   const double d_sat = std::max(ctx.ego_now.speed_mps, 2.0) * H * ctx.dt_s;
   const double dx = e[H - 1].x_m - ctx.ego_now.x_m, dy = e[H - 1].y_m - ctx.ego_now.y_m;
   *progress = (2.0 / std::numbers::pi) * std::atan(std::sqrt(dx * dx + dy * dy) / d_sat);
+  // a = Δspeed / dt and ψ̇ = wrap(Δheading) / dt in one two-lane division
+  // (SSE2, every x86-64): the same IEEE operations as two scalar ones.
+  typedef double Pair __attribute__((vector_size(16)));
   double effort = 0.0;
   const State* prev = &ctx.ego_now;
   for (int h = 0; h < H; ++h) {
-    const double a = (e[h].speed_mps - prev->speed_mps) / ctx.dt_s;
-    const double yaw_rate = WrapAngle(e[h].heading_rad - prev->heading_rad) / ctx.dt_s;
-    effort += a * a + yaw_rate * yaw_rate;
+    const Pair q =
+        Pair{e[h].speed_mps - prev->speed_mps, WrapAngle(e[h].heading_rad - prev->heading_rad)} /
+        ctx.dt_s;
+    const Pair q2 = q * q;
+    effort += q2[0] + q2[1];
     prev = &e[h];
   }
   *control = effort / H;
@@ -171,18 +176,24 @@ constexpr double kSkippedMassFloat64 = 1e-18;
 // and below the float32 resolution of a reward of magnitude >= 1e-2.
 constexpr double kSkippedMassFloat32 = 1e-10;
 
-// The other agents' observed boxes at each step h: boxes[start[h] ..
-// start[h + 1]), centre, cos/sin of the heading and half extents, float64.
-// Both collision sums read them; one scratch per thread, reused.
+// The other agents' observed boxes at each step h, float64: boxes[start[h]
+// .. start[h + 1]), centre, heading, half extents, and `far2`: beyond this
+// squared centre distance the skipping rule below holds whatever the
+// heading (max(|Δ·v1|, |Δ·v2|) >= |Δ|/√2 for orthonormal v1, v2; padded by
+// 1e-9 relative and absolute against rounding), so the heading's cosine and
+// sine are computed only for boxes some candidate comes near. One scratch
+// per thread, reused.
 struct ObservedBoxes {
   struct Box {
-    double x, y, c, s, hl, hw;
+    double x, y, heading, hl, hw, far2;
+    double c = 0.0, s = 0.0;
+    bool have_trig = false;
   };
   std::vector<Box> boxes;
   std::vector<std::size_t> start;
 };
 
-const ObservedBoxes& BoxesOf(const RewardContext& ctx) {
+ObservedBoxes& BoxesOf(const RewardContext& ctx, double skip_beyond) {
   thread_local ObservedBoxes out;
   out.boxes.clear();
   out.start.assign(1, 0);
@@ -190,8 +201,9 @@ const ObservedBoxes& BoxesOf(const RewardContext& ctx) {
     for (const auto& o : ctx.others) {
       if (!o.observed[h]) continue;
       const State& st = o.states[h];
-      out.boxes.push_back({st.x_m, st.y_m, std::cos(st.heading_rad), std::sin(st.heading_rad),
-                           0.5 * o.size.length_m, 0.5 * o.size.width_m});
+      const double hl = 0.5 * o.size.length_m, hw = 0.5 * o.size.width_m;
+      const double r = std::numbers::sqrt2 * (skip_beyond + std::max(hl, hw) + 1e-9) * (1 + 1e-9);
+      out.boxes.push_back({st.x_m, st.y_m, st.heading_rad, hl, hw, r * r});
     }
     out.start.push_back(out.boxes.size());
   }
@@ -203,7 +215,7 @@ void CollisionSums64(const RewardContext& ctx, std::span<const State> candidates
                      double skip_beyond, std::span<double> sums) {
   const int H = ctx.horizon;
   const double e_hl = 0.5 * ctx.ego_size.length_m, e_hw = 0.5 * ctx.ego_size.width_m;
-  const ObservedBoxes& boxes = BoxesOf(ctx);
+  ObservedBoxes& boxes = BoxesOf(ctx, skip_beyond);
   for (std::size_t k = 0; k < sums.size(); ++k) {
     const std::span<const State> e = candidates.subspan(k * H, H);
     double collision = 0.0;
@@ -212,8 +224,13 @@ void CollisionSums64(const RewardContext& ctx, std::span<const State> candidates
       bool have_trig = false;
       double ec = 0.0, es = 0.0;
       for (std::size_t i = boxes.start[h]; i < boxes.start[h + 1]; ++i) {
-        const ObservedBoxes::Box& b = boxes.boxes[i];
+        ObservedBoxes::Box& b = boxes.boxes[i];
         const double dx = b.x - eh.x_m, dy = b.y - eh.y_m;
+        if (dx * dx + dy * dy > b.far2) continue;  // skipped below for any heading
+        if (!b.have_trig) {
+          b.c = std::cos(b.heading), b.s = std::sin(b.heading);
+          b.have_trig = true;
+        }
         const double along = std::abs(dx * b.c + dy * b.s) - b.hl;
         const double across = std::abs(dy * b.c - dx * b.s) - b.hw;
         if ((along > across ? along : across) > skip_beyond) continue;
@@ -233,60 +250,90 @@ void CollisionSums64(const RewardContext& ctx, std::span<const State> candidates
   }
 }
 
-// The same sums by the float32 kernel (collision_kernel.h): positions at
-// step h relative to the first candidate's position at step h (subtracted in
-// float64, so that float32 keeps ~1e-6 m over the ~10 m within which agents
-// contribute anything, wherever the step is), headings wrapped to [-π, π].
-void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates, double kappa,
-                     double skip_beyond, std::span<double> sums) {
+// Headings to [-π, π] (most already are), float32.
+float WrappedHeading(double a) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  if (std::abs(a) <= std::numbers::pi) return static_cast<float>(a);
+  return static_cast<float>(a - kTwoPi * std::nearbyint(a * (1.0 / kTwoPi)));
+}
+
+// The candidates in structure-of-arrays form, rows [H][P], P = K rounded up
+// to the block of the kernels that read them (padding lanes repeat the last
+// candidate; their sums are dropped): world positions in float64 for the
+// lane kernel, and for the collision kernel positions relative to the first
+// candidate's position at the step (subtracted in float64, so that float32
+// keeps ~1e-6 m over the ~10 m within which agents contribute anything,
+// wherever the step is) and wrapped headings in float32. One pass over the
+// candidates; one scratch per thread, so a replan allocates nothing once warm.
+struct CandidateRows {
+  std::size_t padded = 0;
+  std::vector<double> x, y;
+  std::vector<float> rel_x, rel_y, heading;
+};
+static_assert(collision_kernel::kBlock % lane_kernel::kBlock == 0);
+
+const CandidateRows& RowsOf(std::span<const State> candidates, std::size_t K, int H, bool world,
+                            bool relative) {
+  thread_local CandidateRows rows;
+  const std::size_t block = relative ? collision_kernel::kBlock : lane_kernel::kBlock;
+  const std::size_t P = (K + block - 1) / block * block;
+  const std::size_t n = P * static_cast<std::size_t>(H);
+  rows.padded = P;
+  if (world) rows.x.resize(n), rows.y.resize(n);
+  if (relative) rows.rel_x.resize(n), rows.rel_y.resize(n), rows.heading.resize(n);
+  for (std::size_t k = 0; k < P; ++k) {
+    const State* e = candidates.data() + std::min(k, K - 1) * H;
+    for (int h = 0; h < H; ++h) {
+      const std::size_t i = static_cast<std::size_t>(h) * P + k;
+      if (world) rows.x[i] = e[h].x_m, rows.y[i] = e[h].y_m;
+      if (relative) {
+        rows.rel_x[i] = static_cast<float>(e[h].x_m - candidates[h].x_m);
+        rows.rel_y[i] = static_cast<float>(e[h].y_m - candidates[h].y_m);
+        rows.heading[i] = WrappedHeading(e[h].heading_rad);
+      }
+    }
+  }
+  return rows;
+}
+
+// The same sums by the float32 kernel (collision_kernel.h), positions relative
+// to the step's origin as in CandidateRows; the other boxes' cosines and sines
+// by the kernel's own approximation.
+void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates,
+                     const CandidateRows& rows, double kappa, double skip_beyond,
+                     std::span<double> sums) {
   using collision_kernel::kBlock;
   const int H = ctx.horizon;
-  const std::size_t K = sums.size();
-  const std::size_t P = (K + kBlock - 1) / kBlock * kBlock;
-  auto wrap = [](double a) {  // to [-π, π]; most headings already are
-    constexpr double kTwoPi = 2.0 * std::numbers::pi;
-    if (std::abs(a) <= std::numbers::pi) return static_cast<float>(a);
-    return static_cast<float>(a - kTwoPi * std::nearbyint(a * (1.0 / kTwoPi)));
-  };
-  // One scratch per thread: a replan allocates nothing once it has warmed up.
   struct Scratch {
-    std::vector<float> ex, ey, eh, bx, by, bc, bs, bhl, bhw;
+    std::vector<float> bx, by, bh, bc, bs, bhl, bhw;
     std::vector<std::int32_t> start;
     std::vector<double> sums;
   };
   thread_local Scratch s;
-  s.ex.resize(P * H), s.ey.resize(P * H), s.eh.resize(P * H);
+  for (auto* v : {&s.bx, &s.by, &s.bh, &s.bc, &s.bs, &s.bhl, &s.bhw}) v->clear();
+  s.start.assign(1, 0);
   for (int h = 0; h < H; ++h) {
-    float* x = s.ex.data() + static_cast<std::size_t>(h) * P;
-    float* y = s.ey.data() + static_cast<std::size_t>(h) * P;
-    float* th = s.eh.data() + static_cast<std::size_t>(h) * P;
     const double ox = candidates[h].x_m, oy = candidates[h].y_m;  // the step's origin
-    for (std::size_t k = 0; k < P; ++k) {
-      // Padding lanes repeat the last candidate; their sums are dropped.
-      const State& e = candidates[std::min(k, K - 1) * H + h];
-      x[k] = static_cast<float>(e.x_m - ox);
-      y[k] = static_cast<float>(e.y_m - oy);
-      th[k] = wrap(e.heading_rad);
+    for (const auto& o : ctx.others) {
+      if (!o.observed[h]) continue;
+      const State& st = o.states[h];
+      s.bx.push_back(static_cast<float>(st.x_m - ox));
+      s.by.push_back(static_cast<float>(st.y_m - oy));
+      s.bh.push_back(WrappedHeading(st.heading_rad));
+      s.bhl.push_back(static_cast<float>(0.5 * o.size.length_m));
+      s.bhw.push_back(static_cast<float>(0.5 * o.size.width_m));
     }
+    s.start.push_back(static_cast<std::int32_t>(s.bx.size()));
   }
-  const ObservedBoxes& boxes = BoxesOf(ctx);
-  const std::size_t n = boxes.boxes.size();
-  for (auto* v : {&s.bx, &s.by, &s.bc, &s.bs, &s.bhl, &s.bhw}) v->resize(n);
-  s.start.resize(static_cast<std::size_t>(H) + 1);
-  for (int h = 0; h < H; ++h) {
-    const double ox = candidates[h].x_m, oy = candidates[h].y_m;
-    for (std::size_t i = boxes.start[h]; i < boxes.start[h + 1]; ++i) {
-      const ObservedBoxes::Box& b = boxes.boxes[i];
-      s.bx[i] = static_cast<float>(b.x - ox), s.by[i] = static_cast<float>(b.y - oy);
-      s.bc[i] = static_cast<float>(b.c), s.bs[i] = static_cast<float>(b.s);
-      s.bhl[i] = static_cast<float>(b.hl), s.bhw[i] = static_cast<float>(b.hw);
-    }
-  }
-  for (int h = 0; h <= H; ++h) s.start[h] = static_cast<std::int32_t>(boxes.start[h]);
+  const std::size_t n = s.bh.size();
+  s.bh.resize((n + kBlock - 1) / kBlock * kBlock, 0.0f);
+  s.bc.resize(s.bh.size()), s.bs.resize(s.bh.size());
+  const SimdIsa isa = ActiveSimdIsa();
+  KernelCosSin(s.bh.data(), static_cast<int>(s.bh.size()), s.bc.data(), s.bs.data(), isa);
   collision_kernel::Input in;
-  in.padded_candidates = static_cast<int>(P);
+  in.padded_candidates = static_cast<int>(rows.padded);
   in.horizon = H;
-  in.ego_x = s.ex.data(), in.ego_y = s.ey.data(), in.ego_heading = s.eh.data();
+  in.ego_x = rows.rel_x.data(), in.ego_y = rows.rel_y.data(), in.ego_heading = rows.heading.data();
   in.box_start = s.start.data();
   in.box_x = s.bx.data(), in.box_y = s.by.data(), in.box_cos = s.bc.data();
   in.box_sin = s.bs.data(), in.box_hl = s.bhl.data(), in.box_hw = s.bhw.data();
@@ -294,9 +341,26 @@ void CollisionSums32(const RewardContext& ctx, std::span<const State> candidates
   in.ego_hl = static_cast<float>(0.5 * ctx.ego_size.length_m);
   in.ego_hw = static_cast<float>(0.5 * ctx.ego_size.width_m);
   in.skip_beyond = static_cast<float>(skip_beyond);
-  s.sums.resize(P);
-  CollisionSums(in, s.sums.data(), ActiveSimdIsa());
-  std::copy_n(s.sums.begin(), K, sums.begin());
+  s.sums.resize(rows.padded);
+  CollisionSums(in, s.sums.data(), isa);
+  std::copy_n(s.sums.begin(), sums.size(), sums.begin());
+}
+
+// Σ_h of the lane term per candidate by the lane kernel (lane_kernel.h):
+// exactly what LaneLocator::Query and LaneExcess give, summed in step order.
+void LaneSums(const RewardContext& ctx, const CandidateRows& rows, std::span<double> sums) {
+  thread_local std::vector<double> padded;
+  padded.resize(rows.padded);
+  lane_kernel::Input in;
+  in.grid = ctx.lanes->grid();
+  in.lane_width = ctx.lanes->widths_m();
+  in.min_lane_width = ctx.lanes->min_width_m();
+  in.ego_width = ctx.ego_size.width_m;
+  in.padded_candidates = static_cast<int>(rows.padded);
+  in.horizon = ctx.horizon;
+  in.x = rows.x.data(), in.y = rows.y.data();
+  LaneExcessSums(in, padded.data(), ActiveSimdIsa());
+  std::copy_n(padded.begin(), sums.size(), sums.begin());
 }
 
 }  // namespace
@@ -307,23 +371,27 @@ void TppReward::EvaluateFast(const RewardContext& ctx, std::span<const State> ca
   const int H = ctx.horizon;
   const std::size_t K = rewards.size();
   const bool use_collision = params_.w_collision != 0.0 && !ctx.others.empty();
-  std::vector<double> collision(K, 0.0);
-  if (use_collision && K > 0) {
-    const double ego_radius = std::hypot(0.5 * ctx.ego_size.length_m, 0.5 * ctx.ego_size.width_m);
-    const double mass = float32 ? kSkippedMassFloat32 : kSkippedMassFloat64;
-    const double skip_beyond = SkipBeyond(params_, ctx.others.size(), ego_radius, mass);
-    (float32 ? CollisionSums32 : CollisionSums64)(ctx, candidates, params_.collision_sharpness,
-                                                  skip_beyond, collision);
-  }
   const bool use_lane = params_.w_lane != 0.0 && ctx.lanes != nullptr && !ctx.lanes->empty();
+  const bool collision32 = use_collision && float32;
+  thread_local std::vector<double> collision, lane_sums;  // per thread, reused
+  collision.assign(K, 0.0);
+  lane_sums.assign(K, 0.0);
+  const double ego_radius = std::hypot(0.5 * ctx.ego_size.length_m, 0.5 * ctx.ego_size.width_m);
+  const double skip_beyond = use_collision
+                                 ? SkipBeyond(params_, ctx.others.size(), ego_radius,
+                                              float32 ? kSkippedMassFloat32 : kSkippedMassFloat64)
+                                 : 0.0;
+  if (K > 0 && (use_lane || collision32)) {
+    const CandidateRows& rows = RowsOf(candidates, K, H, use_lane, collision32);
+    if (use_lane) LaneSums(ctx, rows, lane_sums);
+    if (collision32)
+      CollisionSums32(ctx, candidates, rows, params_.collision_sharpness, skip_beyond, collision);
+  }
+  if (use_collision && !float32 && K > 0)
+    CollisionSums64(ctx, candidates, params_.collision_sharpness, skip_beyond, collision);
   for (std::size_t k = 0; k < K; ++k) {
     const std::span<const State> e = candidates.subspan(k * H, H);
-    double lane = 0.0;
-    if (use_lane) {
-      for (int h = 0; h < H; ++h)
-        lane += LaneExcess(ctx.lanes->Query(e[h].position()), ctx.ego_size.width_m);
-      lane /= H;
-    }
+    const double lane = use_lane ? lane_sums[k] / H : 0.0;
     double progress = 0.0, control = 0.0;
     ProgressAndControl(ctx, e, &progress, &control);
     rewards[k] = -(params_.w_collision * (collision[k] / H) + params_.w_lane * lane +

@@ -47,11 +47,14 @@ class TppReward final : public Reward {
   /// Fast evaluation: float64 throughout, but agent/step pairs whose boxes
   /// are provably so far apart that σ(-κ·d) is negligible are skipped; the
   /// skipped mass is bounded so that no reward moves by more than 1e-18 from
-  /// EvaluateExact (docs/method.md §4.2 allows 1e-5 relative).
+  /// EvaluateExact (docs/method.md §4.2 allows 1e-5 relative). The lane term
+  /// by the vectorised lane kernel (reward/lane_kernel.h), which gives the
+  /// nearest-lane query's exact bits on every CPU.
   void Evaluate(const RewardContext& ctx, std::span<const State> candidates,
                 std::span<double> rewards) const override;
   /// The collision term by the float32 SIMD kernel (reward/collision_kernel.h,
-  /// the build ActiveSimdIsa() names; skipped mass at most 1e-10), the other
+  /// the build ActiveSimdIsa() names; skipped mass at most 1e-10; the other
+  /// boxes' headings through the kernel's own cosine and sine), the other
   /// terms as Evaluate: within 1e-5 relative to max(1, |r|) of EvaluateExact,
   /// the same bits on every CPU.
   void EvaluateFloat32(const RewardContext& ctx, std::span<const State> candidates,
