@@ -191,7 +191,7 @@ class Reader {
  private:
   Lane ParseLane(const Json& j, const std::string& path) const;
   Agent ParseAgent(const Json& j, const std::string& path) const;
-  Replan ParseReplan(const Json& j, const std::string& path, const Deployment& d) const;
+  Replan ParseReplan(const Json& j, const std::string& path) const;
 
   // The index of the agent with this id in `agents`, -1 when none (a hash
   // lookup: a linear FindAgent per state and prediction made a scene of
@@ -239,7 +239,7 @@ Agent Reader::ParseAgent(const Json& j, const std::string& path) const {
   return a;
 }
 
-Replan Reader::ParseReplan(const Json& j, const std::string& path, const Deployment& d) const {
+Replan Reader::ParseReplan(const Json& j, const std::string& path) const {
   Object(j, path);
   Replan r;
   r.step = Integer(Required(j, "step", path + ".step"), path + ".step");
@@ -362,7 +362,7 @@ Deployment Reader::ParseScene(const Json& doc) {
   const Json& replans = Array(Required(doc, "replans", "replans"), "replans");
   d.replans.reserve(replans.size());
   for (std::size_t i = 0; i < replans.size(); ++i)
-    d.replans.push_back(ParseReplan(replans[i], Index("replans", i), d));
+    d.replans.push_back(ParseReplan(replans[i], Index("replans", i)));
 
   if (const Json* measures = Optional(doc, "closed_loop")) {
     Object(*measures, "closed_loop");

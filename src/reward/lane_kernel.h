@@ -32,6 +32,7 @@ struct Input {
   const double* lane_width = nullptr;  ///< [lanes], full width w_ℓ, m
   double min_lane_width = 0.0;         ///< min over lanes of w_ℓ, m
   double ego_width = 0.0;              ///< W, m
+  int candidates = 0;                  ///< K; lanes past it are padding
   int padded_candidates = 0;           ///< K rounded up to a multiple of kBlock
   int horizon = 0;                     ///< H
   /// Planned positions, world frame, [H][padded_candidates].

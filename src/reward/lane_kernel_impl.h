@@ -105,10 +105,11 @@ inline double PointExcess(const Input& in, double px, double py) {
   return Excess(in, Scan(g.segments, g.segments + g.num_segments, px, py));
 }
 
-// The excess of the W points (px, py) of one block, point by point.
-inline D PointsExcess(const Input& in, D px, D py) {
-  D e;
-  for (int i = 0; i < W; ++i) e[i] = PointExcess(in, px[i], py[i]);
+// The excess of the first `lanes` of the W points (px, py) of one block,
+// point by point; 0 in the other lanes (padding, dropped).
+inline D PointsExcess(const Input& in, D px, D py, int lanes = W) {
+  D e = {};
+  for (int i = 0; i < W && i < lanes; ++i) e[i] = PointExcess(in, px[i], py[i]);
   return e;
 }
 
@@ -204,11 +205,16 @@ void HS_FUNC(const Input& in, double* sums) {
 #endif
   for (int k0 = 0; k0 < P; k0 += W) {
     D total = {};
+#if HS_LANES == 8
+    // A block of one or two real candidates (a single executed plan) goes
+    // point by point: the same bits, without six idle lanes.
+    const bool vector = gather && in.candidates - k0 > 2;
+#endif
     for (int h = 0; h < in.horizon; ++h) {
       const std::size_t row = static_cast<std::size_t>(h) * P + k0;
       const D px = Load(in.x + row), py = Load(in.y + row);
 #if HS_LANES == 8
-      total += gather ? BlockExcess(in, px, py) : PointsExcess(in, px, py);
+      total += vector ? BlockExcess(in, px, py) : PointsExcess(in, px, py, in.candidates - k0);
 #else
       total += PointsExcess(in, px, py);
 #endif

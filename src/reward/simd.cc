@@ -133,7 +133,9 @@ void KernelCosSin(const float* angle, int n, float* cos, float* sin, SimdIsa isa
 
 void LaneExcessSums(const lane_kernel::Input& in, double* sums, SimdIsa isa) {
   HINDSIGHT_CHECK(SimdIsaAvailable(isa));
-  HINDSIGHT_CHECK(in.grid.num_segments > 0 && in.padded_candidates % lane_kernel::kBlock == 0);
+  HINDSIGHT_CHECK(in.grid.num_segments > 0 && in.candidates >= 1 &&
+                  in.padded_candidates >= in.candidates &&
+                  in.padded_candidates % lane_kernel::kBlock == 0);
   switch (isa) {
     case SimdIsa::kScalar:
       return lane_kernel::ExcessSumsScalar(in, sums);

@@ -356,6 +356,7 @@ void LaneSums(const RewardContext& ctx, const CandidateRows& rows, std::span<dou
   in.lane_width = ctx.lanes->widths_m();
   in.min_lane_width = ctx.lanes->min_width_m();
   in.ego_width = ctx.ego_size.width_m;
+  in.candidates = static_cast<int>(sums.size());
   in.padded_candidates = static_cast<int>(rows.padded);
   in.horizon = ctx.horizon;
   in.x = rows.x.data(), in.y = rows.y.data();

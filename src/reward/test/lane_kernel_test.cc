@@ -51,6 +51,7 @@ std::vector<double> KernelSums(const LaneLocator& lanes, const std::vector<Point
   in.lane_width = lanes.widths_m();
   in.min_lane_width = lanes.min_width_m();
   in.ego_width = ego_width;
+  in.candidates = K;
   in.padded_candidates = P;
   in.horizon = H;
   in.x = x.data(), in.y = y.data();
