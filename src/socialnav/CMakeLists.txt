@@ -8,4 +8,4 @@ hindsight_module(NAME socialnav
   DEPS hindsight::generative hindsight::tracks hindsight::dynamics hindsight::core
   TESTS test/kinematics_test.cc test/world_test.cc test/rule_based_test.cc
         test/perception_test.cc test/regret_on_generators_test.cc
-        test/real_tracks_test.cc)
+        test/real_tracks_test.cc test/conformance_test.cc)

@@ -81,4 +81,40 @@ inline const TrainedCvae& SmallCvae() {
   return *model;
 }
 
+/// A checkpoint trained for two epochs on a few hundred demonstrations
+/// (~0.1 s): a valid model for tests of a sampler's contract, not of its
+/// quality. Removed when the binary exits.
+struct TinyModel {
+  std::string path;
+  ~TinyModel() { RemoveFile(path); }
+};
+
+inline const std::string& TinyVqVaePath() {
+  static const TinyModel model = [] {
+    VqVaeTrainOptions o;
+    o.model.hidden = 16;
+    o.loop.epochs = 2;
+    o.loop.batch_size = 64;
+    TinyModel m{TempPath("tiny_vqvae.pt")};
+    TrainVqVae(socialnav::RuleBasedGenerator().Generate(300, 0), socialnav::SocialNavWorld(), o,
+               m.path);
+    return m;
+  }();
+  return model.path;
+}
+
+inline const std::string& TinyCvaePath() {
+  static const TinyModel model = [] {
+    const socialnav::PerceptionWorld world;
+    CvaeTrainOptions o;
+    o.model.hidden = 16;
+    o.loop.epochs = 2;
+    o.loop.batch_size = 64;
+    TinyModel m{TempPath("tiny_cvae.pt")};
+    TrainCvae(world.Generate(300, 0), world, o, m.path);
+    return m;
+  }();
+  return model.path;
+}
+
 }  // namespace hindsight::genplan::testing

@@ -11,6 +11,7 @@
 #include "learned/test/test_data.h"
 #include "prediction/constant_velocity.h"
 #include "prediction/registry.h"
+#include "prediction/test/predictor_conformance.h"
 #include "torchplugin/net.h"
 
 namespace hindsight::learned {
@@ -179,6 +180,29 @@ def forward(self, agents, poses, mask, ego_plan, ego_history):
                InvalidInput);
   for (const auto& p : {junk, one_arg, nan, shape, not_tuple}) std::filesystem::remove(p);
 }
+
+// The predictor conformance suite (prediction/test/predictor_conformance.h)
+// on an untrained tiny network (ego-conditioned: its inputs include the
+// plan; its batched float32 kernels may round apart from a batch of one; it
+// predicts the 30 steps it was built for) and
+// on the scripted constant-velocity model (which ignores the plan). Built when
+// each test runs, not when the tests are listed.
+using ::hindsight::testing::PredictorCase;
+using ::hindsight::testing::PredictorCaseName;
+using ::hindsight::testing::PredictorConformanceTest;
+
+INSTANTIATE_TEST_SUITE_P(
+    Torch, PredictorConformanceTest,
+    ::testing::Values(
+        PredictorCase{"learned", [] { return MakeLearnedPredictorFactory(TinyCheckpoint())(); },
+                      /*ego_conditioned=*/true, /*batch_tolerance=*/1e-5, /*fixed_horizon=*/30},
+        PredictorCase{"torchscript",
+                      [] {
+                        static const std::string path = SaveScript("cv_conformance", kScriptedCv);
+                        return MakeTorchScriptPredictorFactory(path)();
+                      },
+                      /*ego_conditioned=*/false}),
+    PredictorCaseName);
 
 }  // namespace
 }  // namespace hindsight::learned
