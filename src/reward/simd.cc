@@ -97,58 +97,47 @@ SimdIsa ActiveSimdIsa() {
   return isa;
 }
 
-void CollisionSums(const collision_kernel::Input& in, double* sums, SimdIsa isa) {
+namespace {
+
+// The three builds of one kernel function, for Build (x86 only has the
+// vector ones).
+#if HS_X86
+#define HS_BUILDS(function) function##Scalar, function##Avx2, function##Avx512
+#else
+#define HS_BUILDS(function) function##Scalar, nullptr, nullptr
+#endif
+
+// The build of `isa` among a kernel function's three.
+template <typename F>
+F Build(SimdIsa isa, F scalar, F avx2, F avx512) {
   HINDSIGHT_CHECK(SimdIsaAvailable(isa));
   switch (isa) {
-    case SimdIsa::kScalar:
-      return collision_kernel::SumsScalar(in, sums);
-#if HS_X86
     case SimdIsa::kAvx2:
-      return collision_kernel::SumsAvx2(in, sums);
+      return avx2;
     case SimdIsa::kAvx512:
-      return collision_kernel::SumsAvx512(in, sums);
-#else
-    default:
+      return avx512;
+    case SimdIsa::kScalar:
       break;
-#endif
   }
+  return scalar;
+}
+
+}  // namespace
+
+void CollisionSums(const collision_kernel::Input& in, double* sums, SimdIsa isa) {
+  Build(isa, HS_BUILDS(collision_kernel::Sums))(in, sums);
 }
 
 void KernelCosSin(const float* angle, int n, float* cos, float* sin, SimdIsa isa) {
-  HINDSIGHT_CHECK(SimdIsaAvailable(isa) && n % collision_kernel::kBlock == 0);
-  switch (isa) {
-    case SimdIsa::kScalar:
-      return collision_kernel::CosSinScalar(angle, n, cos, sin);
-#if HS_X86
-    case SimdIsa::kAvx2:
-      return collision_kernel::CosSinAvx2(angle, n, cos, sin);
-    case SimdIsa::kAvx512:
-      return collision_kernel::CosSinAvx512(angle, n, cos, sin);
-#else
-    default:
-      break;
-#endif
-  }
+  HINDSIGHT_CHECK(n % collision_kernel::kBlock == 0);
+  Build(isa, HS_BUILDS(collision_kernel::CosSin))(angle, n, cos, sin);
 }
 
 void LaneExcessSums(const lane_kernel::Input& in, double* sums, SimdIsa isa) {
-  HINDSIGHT_CHECK(SimdIsaAvailable(isa));
   HINDSIGHT_CHECK(in.grid.num_segments > 0 && in.candidates >= 1 &&
                   in.padded_candidates >= in.candidates &&
                   in.padded_candidates % lane_kernel::kBlock == 0);
-  switch (isa) {
-    case SimdIsa::kScalar:
-      return lane_kernel::ExcessSumsScalar(in, sums);
-#if HS_X86
-    case SimdIsa::kAvx2:
-      return lane_kernel::ExcessSumsAvx2(in, sums);
-    case SimdIsa::kAvx512:
-      return lane_kernel::ExcessSumsAvx512(in, sums);
-#else
-    default:
-      break;
-#endif
-  }
+  Build(isa, HS_BUILDS(lane_kernel::ExcessSums))(in, sums);
 }
 
 }  // namespace hindsight

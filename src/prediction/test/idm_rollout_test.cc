@@ -8,6 +8,7 @@
 #include "core/test/error_of.h"
 #include "prediction/constant_velocity.h"
 #include "prediction/registry.h"
+#include "prediction/test/driving_track.h"
 
 namespace hindsight {
 namespace {
@@ -35,13 +36,7 @@ RoadMap TwoLaneRoad() {
 
 // An agent driving along +x at constant speed for 1 s up to `now`.
 AgentTrack Driving(const std::string& id, double x_m, double y_m, double speed_mps) {
-  AgentTrack t;
-  t.id = id;
-  t.size = BoxSize{4.5, 1.9};
-  for (int r = 10; r >= 0; --r)
-    t.history.push_back(State{x_m - speed_mps * 0.1 * r, y_m, 0.0, speed_mps});
-  t.observed.assign(t.history.size(), 1);
-  return t;
+  return testing::DrivingTrack(id, x_m, y_m, speed_mps, 11);
 }
 
 // Plan b: the ego from `ego` along +x with constant acceleration accel[b]

@@ -20,6 +20,7 @@
 #include "core/error.h"
 #include "map/lane_geometry.h"
 #include "prediction/predictor.h"
+#include "prediction/test/driving_track.h"
 
 namespace hindsight::testing {
 
@@ -103,14 +104,7 @@ struct ConformanceScene {
   // An agent driving along +x at constant speed for 2 s up to now.
   static AgentTrack Track(int agent, const std::string& id, double x_m, double y_m,
                           double speed_mps) {
-    AgentTrack t;
-    t.agent = agent;
-    t.id = id;
-    t.size = BoxSize{4.5, 1.9};
-    for (int r = 20; r >= 0; --r)
-      t.history.push_back(State{x_m - speed_mps * 0.1 * r, y_m, 0.0, speed_mps});
-    t.observed.assign(t.history.size(), 1);
-    return t;
+    return DrivingTrack(id, x_m, y_m, speed_mps, 21, agent);
   }
 };
 
