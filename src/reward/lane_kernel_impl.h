@@ -4,9 +4,9 @@
 //   HS_FUNC   the function to define (ExcessSumsScalar, ExcessSumsAvx2, ExcessSumsAvx512)
 // and compiled with -ffp-contract=off: lane i of a vector performs exactly the
 // float64 operations the scalar build performs for candidate i, which are
-// those of PolylineIndex::Query and LaneLocator's excess. Only GCC vector
-// extensions and one square-root intrinsic; everything in an anonymous
-// namespace (see collision_kernel.h for why).
+// those of PolylineIndex::Query and LaneLocator's excess. GCC vector
+// extensions, and AVX-512 intrinsics for the gathers of the widest build;
+// everything in an anonymous namespace (see collision_kernel.h for why).
 #include <cstddef>
 #include <cstdint>
 
@@ -31,18 +31,6 @@ inline D Load(const double* p) {
   D v;
   __builtin_memcpy(&v, p, sizeof v);
   return v;
-}
-inline D Splat(double s) { return D{} + s; }
-inline D Sqrt(D v) {
-#if HS_LANES == 8
-  return (D)_mm512_sqrt_pd((__m512d)v);
-#elif HS_LANES == 4
-  return (D)_mm256_sqrt_pd((__m256d)v);
-#else
-  D r = v;
-  r[0] = __builtin_sqrt(v[0]);
-  return r;
-#endif
 }
 
 // The squared distance of geometry/polyline_grid.h, one point.
