@@ -7,11 +7,11 @@
 //
 // Vectorised over candidates, in three builds of one source
 // (lane_kernel_impl.h): scalar, AVX2 (4 lanes) and AVX-512 (8 lanes), chosen
-// at run time like the collision kernel. A block of lanes at step h takes
-// the union of its points' cell lists and measures every point against every
-// segment of the union, each segment broadcast: the union contains each
-// point's own list, which contains its nearest segment, so the answer is the
-// list's answer. A point within (min_ℓ w_ℓ − W)/2 of the first segment of
+// at run time like the collision kernel. The lanes of a block at step h each
+// walk their own point's cell list, entry j of every list gathered at once
+// and masked past each list's end, keeping the nearest with the tie rule of
+// the index; a point outside the grid or in a cell without a list scans
+// every segment. A point within (min_ℓ w_ℓ − W)/2 of the first segment of
 // its list (lists start with the segment nearest to the cell's centre) has
 // an excess of exactly 0 whichever segment is nearest, and its lane stops
 // there. Plain interface, as collision_kernel.h explains.

@@ -5,8 +5,8 @@
 // and compiled with -ffp-contract=off: lane i of a vector performs exactly the
 // float64 operations the scalar build performs for candidate i, which are
 // those of PolylineIndex::Query and LaneLocator's excess. GCC vector
-// extensions, and AVX-512 intrinsics for the gathers of the widest build;
-// everything in an anonymous namespace (see collision_kernel.h for why).
+// extensions, and AVX2 / AVX-512 intrinsics for the gathers; everything in
+// an anonymous namespace (see collision_kernel.h for why).
 #include <cstddef>
 #include <cstdint>
 
@@ -181,27 +181,105 @@ inline D BlockExcess(const Input& in, D px, D py) {
     if (scan & (1u << i)) excess[i] = PointExcess(in, px[i], py[i]);
   return excess;
 }
+#elif HS_LANES == 4
+// The same walk with AVX2 on 4 lanes: comparison results are lane masks of
+// all-ones or zero, and the gathers take them as their mask.
+typedef long long L __attribute__((vector_size(32)));
+
+inline D BlockExcess(const Input& in, D px, D py) {
+  const PolylineGrid& g = in.grid;
+  const D zero = {};
+  const D fx = (px - g.origin_x) * g.inv_cell, fy = (py - g.origin_y) * g.inv_cell;
+  const L inside = (fx >= 0.0) & (fy >= 0.0) & (fx < static_cast<double>(g.nx)) &
+                   (fy < static_cast<double>(g.ny));
+  const __m128i ix = _mm256_cvttpd_epi32((__m256d)(inside ? fx : zero));
+  const __m128i iy = _mm256_cvttpd_epi32((__m256d)(inside ? fy : zero));
+  const __m128i cell =
+      _mm_add_epi32(_mm_mullo_epi32(iy, _mm_set1_epi32(static_cast<int>(g.nx))), ix);
+  // Cells answered by the full scan keep empty lists, and only those.
+  const auto* starts = reinterpret_cast<const long long*>(g.cell_start);
+  const L first =
+      (L)_mm256_mask_i32gather_epi64(_mm256_setzero_si256(), starts, cell, (__m256i)inside, 8);
+  const L last = (L)_mm256_mask_i32gather_epi64(
+      _mm256_setzero_si256(), starts, _mm_add_epi32(cell, _mm_set1_epi32(1)), (__m256i)inside, 8);
+  const L length = last - first;
+  const L listed = length > 0;
+  // Entry k's fields are the doubles 6k .. 6k + 4, its polyline the low half
+  // of the sixth (see the AVX-512 build).
+  constexpr int kDoubles = sizeof(PolylineSegment) / sizeof(double);
+  static_assert(kDoubles == 6 && sizeof(PolylineSegment) == 48);
+  const double* base = reinterpret_cast<const double*>(g.cell_segments);
+  const auto* base64 = reinterpret_cast<const long long*>(g.cell_segments);
+  const __m128i first32 = _mm256_castsi256_si128(
+      _mm256_permutevar8x32_epi32((__m256i)first, _mm256_setr_epi32(0, 2, 4, 6, 0, 0, 0, 0)));
+  const D zero_below = zero + ZeroBelow(in);
+  D best = zero + __builtin_inf(), best_lane = best;
+  L open = listed;
+  auto longest = [&](L lanes) {
+    long long n = 0;
+    for (int i = 0; i < 4; ++i)
+      if (lanes[i] && length[i] > n) n = length[i];
+    return n;
+  };
+  long long rounds = longest(open);
+  for (long long j = 0; j < rounds; ++j) {
+    const L on = open & (length > j);
+    const __m128i entry = _mm_add_epi32(first32, _mm_set1_epi32(static_cast<int>(j)));
+    const __m128i index = _mm_mullo_epi32(entry, _mm_set1_epi32(kDoubles));
+    const __m256d mask = (__m256d)on;
+    const D ax = (D)_mm256_mask_i32gather_pd((__m256d)zero, base + 0, index, mask, 8);
+    const D ay = (D)_mm256_mask_i32gather_pd((__m256d)zero, base + 1, index, mask, 8);
+    const D vx = (D)_mm256_mask_i32gather_pd((__m256d)zero, base + 2, index, mask, 8);
+    const D vy = (D)_mm256_mask_i32gather_pd((__m256d)zero, base + 3, index, mask, 8);
+    const D inv = (D)_mm256_mask_i32gather_pd((__m256d)zero, base + 4, index, mask, 8);
+    const __m256i word =
+        _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), base64 + 5, index, (__m256i)on, 8);
+    const D lane = (D)_mm256_cvtepi32_pd(_mm256_castsi256_si128(
+        _mm256_permutevar8x32_epi32(word, _mm256_setr_epi32(0, 2, 4, 6, 0, 0, 0, 0))));
+    const D wx = px - ax, wy = py - ay;
+    D t = (wx * vx + wy * vy) * inv;
+    t = t < 0.0 ? zero : t;
+    t = t > 1.0 ? zero + 1.0 : t;
+    const D dx = wx - t * vx, dy = wy - t * vy;
+    const D d2 = dx * dx + dy * dy;
+    const L take = on & ((d2 < best) | ((d2 == best) & (lane < best_lane)));
+    best = take ? d2 : best;
+    best_lane = take ? lane : best_lane;
+    if (j == 0) {
+      open &= ~(d2 <= zero_below);
+      rounds = longest(open);
+    }
+  }
+  const __m128i lane_index = _mm256_cvttpd_epi32((__m256d)(listed ? best_lane : zero));
+  const D width =
+      (D)_mm256_mask_i32gather_pd((__m256d)zero, in.lane_width, lane_index, (__m256d)listed, 8);
+  const D e = (D)_mm256_sqrt_pd((__m256d)best) - 0.5 * (width - in.ego_width);
+  D excess = (listed & (0.0 < e)) ? e : zero;
+  for (int i = 0; i < 4; ++i)
+    if (!listed[i]) excess[i] = PointExcess(in, px[i], py[i]);
+  return excess;
+}
 #endif
 
 }  // namespace
 
 void HS_FUNC(const Input& in, double* sums) {
   const int P = in.padded_candidates;
-#if HS_LANES == 8
+#if HS_LANES > 1
   // The gathers index doubles with int32: beyond that, point by point.
   const bool gather = in.grid.num_cell_segments < (1u << 31) / 12;
 #endif
   for (int k0 = 0; k0 < P; k0 += W) {
     D total = {};
-#if HS_LANES == 8
+#if HS_LANES > 1
     // A block of one or two real candidates (a single executed plan) goes
-    // point by point: the same bits, without six idle lanes.
+    // point by point: the same bits, without idle lanes.
     const bool vector = gather && in.candidates - k0 > 2;
 #endif
     for (int h = 0; h < in.horizon; ++h) {
       const std::size_t row = static_cast<std::size_t>(h) * P + k0;
       const D px = Load(in.x + row), py = Load(in.y + row);
-#if HS_LANES == 8
+#if HS_LANES > 1
       total += vector ? BlockExcess(in, px, py) : PointsExcess(in, px, py, in.candidates - k0);
 #else
       total += PointsExcess(in, px, py);
