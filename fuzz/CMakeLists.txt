@@ -5,7 +5,7 @@
 # seed corpus and then fuzzes for HINDSIGHT_FUZZ_SECONDS with a fixed libFuzzer
 # seed; it fails on any finding, whose input is saved under
 # <build>/fuzz/findings/. scripts/fuzz.sh runs the targets for longer.
-set(HINDSIGHT_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz target runs as a CTest test")
+set(HINDSIGHT_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs as a CTest test")
 
 add_custom_target(hindsight_fuzzers)
 

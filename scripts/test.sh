@@ -5,7 +5,7 @@
 #                               the LibTorch plugin's, and the CLI end-to-end tests (the
 #                               CLI and the plugin are built with the sanitizers too)
 #   scripts/test.sh --fuzz      clang + libFuzzer build of fuzz/: every reader of outside
-#                               data fuzzed for HINDSIGHT_FUZZ_SECONDS (30) from its seeds,
+#                               data fuzzed for HINDSIGHT_FUZZ_SECONDS (15) from its seeds,
 #                               failing on any finding (docs/reliability.md, "Fuzzing")
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

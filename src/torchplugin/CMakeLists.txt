@@ -13,7 +13,8 @@ hindsight_module(NAME torchplugin
   DEPS hindsight::learned hindsight::genplan ${TORCH_LIBRARIES}
   TESTS test/net_test.cc test/training_test.cc test/learned_predictor_test.cc test/vqvae_test.cc
         test/cvae_test.cc test/model_file_damage_test.cc test/sampler_conformance_test.cc
-  TEST_DEPS hindsight::sim hindsight::scenarios)
+  TEST_DEPS hindsight::sim hindsight::scenarios
+  ONE_PROCESS_UNDER_SANITIZERS)
 set_target_properties(hindsight_torchplugin PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                        VISIBILITY_INLINES_HIDDEN ON)
 if(TARGET hindsight_torchplugin_test)
