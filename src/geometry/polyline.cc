@@ -144,8 +144,8 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
   // Pass 2: a segment whose bounding box is farther than U_c from cell c can be
   // nearest to no point of it. A cell with U_c > reach might need segments
   // that pass 1 never showed it: it keeps no list and is answered by the scan.
-  // (cell, segment) pairs in ascending segment order, then sorted by cell
-  // (counting sort, stable): each list ascends.
+  // The (cell, segment) pairs go into the lists by a counting sort on the
+  // cell; each list is then ordered for the lane kernel (below).
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   cell_start_.assign(num_cells + 1, 0);
   for (std::size_t s = 0; s < num_segments; ++s) {
