@@ -15,6 +15,8 @@ option(HINDSIGHT_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HINDSIGHT_BUILD_CLI "Build the hindsight command-line tool and its end-to-end tests" ON)
 option(HINDSIGHT_FUZZ "Build the libFuzzer targets of fuzz/ (clang; adds ASan + UBSan and coverage instrumentation)" OFF)
 option(HINDSIGHT_WITH_TORCH "Build the LibTorch plugin libhindsight_torch.so (learned predictor, VQ-VAE, CVAE)" ON)
+option(HINDSIGHT_BUILD_PYTHON "Build the Python module (import hindsight; pybind11, NumPy; no LibTorch)" ON)
+option(HINDSIGHT_WITH_MPI "Build hindsight-mpi, score and simulate across MPI ranks (when MPI is found)" ON)
 # Every module is a static library; the LibTorch plugin (a shared library)
 # links some of them, so all are position-independent.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
@@ -61,7 +63,7 @@ include(cmake/HindsightModule.cmake)
 # torchplugin is the LibTorch plugin: it depends on learned and genplan, and
 # nothing links it (they load it with dlopen).
 set(modules core geometry map dynamics log reward metrics io scoring traffic prediction
-            planning scenarios sim learned generative tracks socialnav navstudy genplan torchplugin
+            planning scenarios sim distributed learned generative tracks socialnav navstudy genplan torchplugin
             casestudy report experiments)
 if(NOT HINDSIGHT_WITH_TORCH)
   list(REMOVE_ITEM modules torchplugin)
@@ -71,6 +73,9 @@ foreach(module ${modules})
 endforeach()
 if(HINDSIGHT_BUILD_CLI)
   add_subdirectory(apps/hindsight)
+endif()
+if(HINDSIGHT_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(HINDSIGHT_FUZZ)

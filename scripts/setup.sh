@@ -29,7 +29,10 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 packages=(g++ make cmake ninja-build ccache pkg-config
           libfmt-dev nlohmann-json3-dev libcli11-dev libsqlite3-dev
           libgtest-dev libgmock-dev libbenchmark-dev
-          libtorch-dev libopenblas0-pthread ${extra[@]+"${extra[@]}"})
+          libtorch-dev libopenblas0-pthread
+          pybind11-dev python3-dev python3-numpy python3-pytest python3-venv python3-setuptools
+          python3-wheel python3-pip
+          libopenmpi-dev openmpi-bin ${extra[@]+"${extra[@]}"})
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

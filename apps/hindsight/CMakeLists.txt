@@ -1,13 +1,24 @@
-add_executable(hindsight main.cc cli.cc commands_data.cc commands_score.cc commands_sim.cc
-                         commands_render.cc commands_report.cc commands_learn.cc commands_genplan.cc
-                         commands_socialnav.cc commands_perception.cc
-                         commands_casestudy.cc)
-target_include_directories(hindsight PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(hindsight PRIVATE hindsight::io hindsight::scoring hindsight::experiments
-                                        hindsight::sim hindsight::report hindsight::prediction hindsight::learned
-                                        hindsight::navstudy hindsight::genplan hindsight::casestudy
-                                        CLI11::CLI11)
+# The commands, as a library that both programs link: hindsight (main.cc) and,
+# when MPI is found, hindsight-mpi (mpi_main.cc), which mpirun starts through
+# hindsight; only hindsight-mpi links MPI.
+add_library(hindsight_cli STATIC run.cc cli.cc commands_data.cc commands_score.cc commands_sim.cc
+                                 commands_render.cc commands_report.cc commands_learn.cc
+                                 commands_genplan.cc commands_socialnav.cc commands_perception.cc
+                                 commands_casestudy.cc)
+target_include_directories(hindsight_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hindsight_cli PUBLIC hindsight::io hindsight::scoring hindsight::experiments
+                                           hindsight::sim hindsight::report hindsight::prediction
+                                           hindsight::learned hindsight::navstudy hindsight::genplan
+                                           hindsight::casestudy hindsight::distributed CLI11::CLI11)
+add_executable(hindsight main.cc)
+target_link_libraries(hindsight PRIVATE hindsight_cli)
 set_target_properties(hindsight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+if(TARGET hindsight_distributed_mpi)
+  add_executable(hindsight-mpi mpi_main.cc)
+  target_link_libraries(hindsight-mpi PRIVATE hindsight_cli hindsight_distributed_mpi)
+  set_target_properties(hindsight-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  add_dependencies(hindsight hindsight-mpi)  # mpirun -np N hindsight ... starts it
+endif()
 # The LibTorch commands load libhindsight_torch.so from beside the binary
 # (core/plugin.h); building hindsight builds it.
 if(HINDSIGHT_WITH_TORCH)
@@ -47,6 +58,11 @@ if(HINDSIGHT_BUILD_TESTS)
     hindsight_cli_test(hindsight_learn_cli_test test/learn_cli_test.cc)    # train / eval / finetune
     hindsight_cli_test(hindsight_genplan_cli_test test/genplan_cli_test.cc)  # train-vqvae / train-cvae
     hindsight_cli_test(hindsight_casestudy_cli_test test/casestudy_cli_test.cc)  # casestudy
+  endif()
+  # mpirun -np 2 and 3: byte-identical outputs (skipped without MPI).
+  hindsight_cli_test(hindsight_mpi_cli_test test/mpi_cli_test.cc)
+  if(TARGET hindsight-mpi)
+    target_compile_definitions(hindsight_mpi_cli_test PRIVATE HINDSIGHT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   endif()
   hindsight_cli_test(hindsight_socialnav_cli_test test/socialnav_cli_test.cc)  # socialnav
   hindsight_cli_test(hindsight_perception_cli_test test/perception_cli_test.cc)  # perception

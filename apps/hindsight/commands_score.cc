@@ -8,9 +8,11 @@
 #include <fstream>
 
 #include "apps/hindsight/cli.h"
+#include "apps/hindsight/run.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "distributed/score_ranks.h"
 #include "io/scene_sources.h"
 #include "io/score_files.h"
 #include "metrics/failure_sets.h"
@@ -102,11 +104,16 @@ void AddScoreCommand(CLI::App& app) {
       rewards += fmt::format(" {}", SimdIsaName(ParseOption([] { return ActiveSimdIsa(); })));
     CheckOutputExtension("--out", args->out, {".csv", ".json"});
     CheckOutputExtension("--steps", args->steps, {".csv", ".json"});
-    auto source = OpenSceneSource(args->inputs);
+    // Across ranks (mpirun), every rank opens the inputs itself, stores
+    // without locks (a shared file system), and scores its block; rank 0
+    // gathers the rows and alone writes and prints.
+    Communicator& ranks = World();
+    auto source = OpenSceneSource(args->inputs, /*immutable=*/ranks.size() > 1);
     ScoreTable table;
     StepTable steps;
-    Progress progress("score", source->size(), "scenes");
-    const ScoreSummary s = ScoreScenes(*source, opt, &table, &steps, &progress);
+    const ScoreSummary s =
+        ScoreScenesAcrossRanks(*source, opt, ranks, &table, &steps, /*progress=*/true);
+    if (ranks.rank() != 0) return;
     if (!args->out.empty()) WriteScoreTable(table, args->out);
     if (!args->steps.empty()) WriteStepTable(steps, table.params, args->steps);
     if (!args->quiet) {
@@ -130,10 +137,11 @@ void AddScoreCommand(CLI::App& app) {
     struct rusage usage {};
     getrusage(RUSAGE_SELF, &usage);
     std::fprintf(stderr,
-                 "score: %zu scenes, %.3g evaluations (candidate x human x step) in %.2f s on %d "
-                 "threads (rewards %s): %.3g evaluations/s; peak memory %.1f MiB%s%s\n",
-                 s.scenes, static_cast<double>(s.evaluations), s.seconds, s.threads,
-                 rewards.c_str(), rate, usage.ru_maxrss / 1024.0,
+                 "score: %zu scenes, %.3g evaluations (candidate x human x step) in %.2f s on %s"
+                 "%d threads (rewards %s): %.3g evaluations/s; peak memory %.1f MiB%s%s\n",
+                 s.scenes, static_cast<double>(s.evaluations), s.seconds,
+                 ranks.size() > 1 ? fmt::format("{} ranks x ", ranks.size()).c_str() : "",
+                 s.threads, rewards.c_str(), rate, usage.ru_maxrss / 1024.0,
                  args->out.empty() ? "" : "; table in ", args->out.c_str());
   });
 }

@@ -2,16 +2,19 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "apps/hindsight/cli.h"
+#include "apps/hindsight/run.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "distributed/simulate_ranks.h"
 #include "io/store.h"
 #include "prediction/registry.h"
 #include "scenarios/scenarios.h"
-#include "sim/suite_runner.h"
 
 namespace hindsight::cli {
 namespace {
@@ -21,6 +24,13 @@ std::string ProvenanceOf(const Deployment& d, const std::string& key) {
   for (const auto& [k, v] : d.provenance)
     if (k == key) return v;
   return "";
+}
+
+// The closed-loop measure `name` of `d` (sim/closed_loop.h ToList), or 0.
+double MeasureOf(const Deployment& d, const std::string& name) {
+  for (const auto& [k, v] : d.closed_loop)
+    if (k == name) return v;
+  return 0.0;
 }
 
 }  // namespace
@@ -90,7 +100,16 @@ void AddSimulateCommand(CLI::App& app) {
     // Catch an unknown suite or behaviour before any work.
     ParseOption([&] { return MakeScenario(args->suite, 0); });
 
-    auto store = DeploymentStore::Open(args->out, DeploymentStore::Mode::kCreate);
+    // Across ranks (mpirun), rank 0 alone opens the store, checks a resumed
+    // run and tells the others which scenes it has; each rank simulates its
+    // share and rank 0 writes every scene in suite order.
+    Communicator& ranks = World();
+    std::optional<DeploymentStore> store;
+    std::string stored_ids;  // the store's scene ids, one per line
+    if (ranks.rank() == 0) {
+      store.emplace(DeploymentStore::Open(args->out, DeploymentStore::Mode::kCreate));
+      for (const std::string& id : store->SceneIds()) stored_ids += id + "\n";
+    }
     // A resumed run must continue the same experiment: the scenes already there
     // must have been simulated with this predictor, behaviour, replicate, ego
     // noise and replan logging (the provenance keys SimulateScenario writes; a
@@ -106,12 +125,12 @@ void AddSimulateCommand(CLI::App& app) {
     const std::map<std::string, std::string> absent_means = {
         {"replicate", "0"}, {"ego_noise", "0"}, {"replans", "logged"}};
     std::map<std::string, bool> have;
-    for (const std::string& id : store.SceneIds()) have[id] = true;
-    if (!args->replace) {
+    if (ranks.rank() == 0 && !args->replace) {
+      for (const std::string& id : store->SceneIds()) have[id] = true;
       for (int i = 0; i < args->suite.scenes; ++i) {
         const Scenario s = MakeScenario(args->suite, i);
         if (!have.count(s.id)) continue;
-        const Deployment d = store.GetScene(s.id);
+        const Deployment d = store->GetScene(s.id);
         std::string stored_list, wanted_list;
         bool same = true;
         for (const auto& [key, value] : wanted) {
@@ -130,22 +149,32 @@ void AddSimulateCommand(CLI::App& app) {
         break;  // one check is enough: a store is written by one configuration
       }
     }
+    stored_ids = ranks.size() > 1 ? ranks.Broadcast(std::move(stored_ids)) : stored_ids;
+    have.clear();
+    for (std::size_t at = 0; at < stored_ids.size();) {
+      const std::size_t end = stored_ids.find('\n', at);
+      have[stored_ids.substr(at, end - at)] = true;
+      at = end + 1;
+    }
     std::map<std::string, std::vector<double>> by_template;  // collisions, cost, progress
     Progress progress("simulate", static_cast<std::size_t>(args->suite.scenes), "scenes");
-    const SuiteSummary s = SimulateSuite(
-        args->suite, args->sim, factory, args->threads,
-        [&](const std::string& id) { return !args->replace && have.count(id) > 0; },
-        [&](SimulationResult&& r) {
-          store.PutScene(r.log, /*replace=*/have.count(r.log.scene) > 0);
-          auto& t = by_template[ProvenanceOf(r.log, "template")];
+    std::function<bool(const std::string&)> skip;  // none when there is nothing to skip
+    if (!args->replace && !have.empty())
+      skip = [&](const std::string& id) { return have.count(id) > 0; };
+    const SuiteSummary s = SimulateSuiteAcrossRanks(
+        args->suite, args->sim, factory, args->threads, skip,
+        [&](Deployment&& log) {
+          store->PutScene(log, /*replace=*/have.count(log.scene) > 0);
+          auto& t = by_template[ProvenanceOf(log, "template")];
           t.resize(5, 0.0);
           t[0] += 1;
-          t[1] += r.measures.frames_in_collision() > 0 ? 1 : 0;
-          t[2] += r.measures.total_collision_cost();
-          t[3] += r.measures.off_road_frames();
-          t[4] += r.measures.progress_m();
+          t[1] += MeasureOf(log, "frames_in_collision") > 0 ? 1 : 0;
+          t[2] += MeasureOf(log, "total_collision_cost");
+          t[3] += MeasureOf(log, "off_road_frames");
+          t[4] += MeasureOf(log, "progress_m");
         },
-        &progress);
+        ranks, ranks.rank() == 0 ? &progress : nullptr);
+    if (ranks.rank() != 0) return;
     progress.Finish();
     if (!args->quiet && !by_template.empty()) {
       std::vector<std::vector<std::string>> rows;
@@ -157,13 +186,15 @@ void AddSimulateCommand(CLI::App& app) {
                  rows);
     }
     const double rate = s.seconds > 0 ? s.simulated_seconds / s.seconds : 0.0;
-    std::fprintf(stderr,
-                 "simulate: %d scenes (%d simulated, %d already in the store) with predictor %s "
-                 "in %.1f s on %d threads: %.1f scene-s per wall-s; planner %.1f%% of the time; "
-                 "store %s\n",
-                 s.scenes, s.simulated, s.skipped, predictor_name.c_str(), s.seconds, s.threads,
-                 rate, s.seconds > 0 ? 100.0 * s.planner_seconds / (s.seconds * s.threads) : 0.0,
-                 args->out.c_str());
+    std::fprintf(
+        stderr,
+        "simulate: %d scenes (%d simulated, %d already in the store) with predictor %s "
+        "in %.1f s on %s%d threads: %.1f scene-s per wall-s; planner %.1f%% of the "
+        "time; store %s\n",
+        s.scenes, s.simulated, s.skipped, predictor_name.c_str(), s.seconds,
+        ranks.size() > 1 ? fmt::format("{} ranks x ", ranks.size()).c_str() : "", s.threads, rate,
+        s.seconds > 0 ? 100.0 * s.planner_seconds / (s.seconds * s.threads * ranks.size()) : 0.0,
+        args->out.c_str());
   });
 }
 

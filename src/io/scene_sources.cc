@@ -1,5 +1,6 @@
 #include "io/scene_sources.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -28,6 +29,7 @@ class MultiSource : public SceneSource {
     const Entry& e = entries_[index];
     return e.store >= 0 ? store_paths_[e.store] : memory_origin_[e.memory];
   }
+  std::vector<double> Costs() const override { return costs_; }
   void SetWorkers(int workers) override {
     connections_.clear();
     connections_.resize(static_cast<std::size_t>(workers));
@@ -39,20 +41,23 @@ class MultiSource : public SceneSource {
     if (slots.size() < store_paths_.size()) slots.resize(store_paths_.size());
     auto& conn = slots[static_cast<std::size_t>(e.store)];
     if (!conn) {
-      conn = std::make_unique<DeploymentStore>(
-          DeploymentStore::Open(store_paths_[e.store], DeploymentStore::Mode::kReadOnly));
+      conn = std::make_unique<DeploymentStore>(DeploymentStore::Open(store_paths_[e.store], mode_));
     }
     return conn->GetScene(e.id);
   }
 
+  explicit MultiSource(DeploymentStore::Mode mode) : mode_(mode) {}
+
   void AddStore(const std::string& path) {
-    const auto store = DeploymentStore::Open(path, DeploymentStore::Mode::kReadOnly);
+    const auto store = DeploymentStore::Open(path, mode_);
     const int s = static_cast<int>(store_paths_.size());
     store_paths_.push_back(path);
     for (auto& id : store.SceneIds()) {
       NoteId(id, path);
       entries_.push_back({s, id, 0});
     }
+    const std::vector<double> costs = store.SceneCosts();
+    costs_.insert(costs_.end(), costs.begin(), costs.end());
     AddName(path);
   }
   void AddFile(const std::string& path) {
@@ -62,6 +67,9 @@ class MultiSource : public SceneSource {
       NoteId(d.scene, path);
       entries_.push_back({-1, d.scene, memory_.size()});
       memory_origin_.push_back(path);
+      double cost = 0.0;
+      for (const Replan& r : d.replans) cost += static_cast<double>(r.num_candidates) * r.horizon;
+      costs_.push_back(cost * static_cast<double>(std::max<std::size_t>(d.agents.size(), 1) - 1));
       memory_.push_back(std::move(d));
     }
     AddName(path);
@@ -78,7 +86,9 @@ class MultiSource : public SceneSource {
     }
   }
 
+  DeploymentStore::Mode mode_;
   std::map<std::string, std::string> seen_;  // scene id -> input it came from
+  std::vector<double> costs_;                // Costs(), one per entry
   std::string name_;
   std::vector<Entry> entries_;
   std::vector<std::string> store_paths_;
@@ -96,8 +106,10 @@ bool IsSqliteFile(const std::string& path) {
   return in.gcount() == 16 && std::memcmp(header, "SQLite format 3", 16) == 0;
 }
 
-std::unique_ptr<SceneSource> OpenSceneSource(const std::vector<std::string>& inputs) {
-  auto source = std::make_unique<MultiSource>();
+std::unique_ptr<SceneSource> OpenSceneSource(const std::vector<std::string>& inputs,
+                                             bool immutable) {
+  auto source = std::make_unique<MultiSource>(immutable ? DeploymentStore::Mode::kImmutable
+                                                        : DeploymentStore::Mode::kReadOnly);
   for (const auto& path : inputs) {
     std::ifstream probe(path);
     if (!probe) ThrowIo("{}: cannot open: {}", path, std::strerror(errno));

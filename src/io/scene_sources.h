@@ -20,6 +20,9 @@ bool IsSqliteFile(const std::string& path);
 /// A file is a store when it has the SQLite header or ends in .db / .sqlite.
 /// Throws IoError when an input cannot be opened, InvalidInput when one is
 /// not a store nor a valid log.
-std::unique_ptr<SceneSource> OpenSceneSource(const std::vector<std::string>& inputs);
+/// `immutable` opens the stores DeploymentStore::Mode::kImmutable (many
+/// processes on a shared file system; nothing may write them meanwhile).
+std::unique_ptr<SceneSource> OpenSceneSource(const std::vector<std::string>& inputs,
+                                             bool immutable = false);
 
 }  // namespace hindsight

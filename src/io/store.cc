@@ -6,6 +6,7 @@
 
 #include <array>
 #include <bit>
+#include <cctype>
 #include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -94,6 +95,7 @@ enum StatementId : int {
   kInsertInfo,
   kInsertDigest,
   kSelectDigest,
+  kSceneCosts,
   kNumStatements
 };
 
@@ -122,6 +124,10 @@ constexpr std::array<const char*, kNumStatements> kSql = {
     "INSERT INTO scene_info VALUES (?1, ?2, ?3, ?4, ?5)",
     "INSERT OR REPLACE INTO scene_digest (scene, digest) VALUES (?1, ?2)",
     "SELECT digest FROM scene_digest WHERE scene = ?1",
+    "SELECT (SELECT COALESCE(sum(num_candidates * horizon), 0) FROM replans r "
+    "WHERE r.scene = s.scene) * max((SELECT count(*) FROM agents a WHERE a.scene = s.scene) - 1, "
+    "0) "
+    "FROM scenes s ORDER BY s.scene",
 };
 
 }  // namespace
@@ -697,7 +703,7 @@ std::int64_t SceneDigest(const Deployment& d) {
 DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mode) {
   auto impl = std::make_unique<Impl>();
   impl->path = path.string();
-  impl->read_only = mode == Mode::kReadOnly;
+  impl->read_only = mode == Mode::kReadOnly || mode == Mode::kImmutable;
   std::error_code ec;
   if (mode != Mode::kCreate && !std::filesystem::exists(path, ec))
     ThrowIo("{}: no such store file", impl->path);
@@ -731,7 +737,19 @@ DeploymentStore DeploymentStore::OpenWith(std::unique_ptr<Impl> impl, Mode mode)
   int flags = SQLITE_OPEN_NOMUTEX;
   flags |= impl->read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   if (mode == Mode::kCreate) flags |= SQLITE_OPEN_CREATE;
-  const int rc = sqlite3_open_v2(impl->path.c_str(), &impl->db, flags, nullptr);
+  std::string name = impl->path;
+  if (mode == Mode::kImmutable) {  // no locks, no journal: a URI with every odd byte escaped
+    flags |= SQLITE_OPEN_URI;
+    name = "file:";
+    for (const unsigned char c : impl->path) {
+      if (std::isalnum(c) || c == '/' || c == '.' || c == '-' || c == '_')
+        name += static_cast<char>(c);
+      else
+        name += fmt::format("%{:02X}", c);
+    }
+    name += "?immutable=1";
+  }
+  const int rc = sqlite3_open_v2(name.c_str(), &impl->db, flags, nullptr);
   if (rc != SQLITE_OK) impl->Fail(rc, "opening");
   sqlite3_extended_result_codes(impl->db, 1);
   sqlite3_busy_timeout(impl->db, 10000);  // wait for another connection's write
@@ -782,6 +800,13 @@ const std::string& DeploymentStore::path() const { return impl_->path; }
 std::size_t DeploymentStore::NumScenes() const {
   Impl::Use q(*impl_, kCountScenes);
   return q.Step() ? static_cast<std::size_t>(q.Int(0)) : 0;
+}
+
+std::vector<double> DeploymentStore::SceneCosts() const {
+  Impl::Use q(*impl_, kSceneCosts);
+  std::vector<double> costs;
+  while (q.Step()) costs.push_back(static_cast<double>(q.Int(0)));
+  return costs;
 }
 
 std::vector<std::string> DeploymentStore::SceneIds() const {

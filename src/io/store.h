@@ -58,6 +58,11 @@ class DeploymentStore {
     kReadOnly,   ///< the file must exist and be a store; nothing is ever written
     kReadWrite,  ///< the file must exist and be a store
     kCreate,     ///< create the file when missing (or empty), else open it read-write
+    /// kReadOnly, and the file is promised not to change while open: SQLite
+    /// takes no locks and reads no journal (SQLite's `immutable`), which is
+    /// how many processes on a shared file system (NFS, Lustre) read one
+    /// store safely. Never open a store this way while something writes it.
+    kImmutable,
   };
 
   /// Opens the store at `path`. Throws IoError when the file is missing
@@ -80,6 +85,10 @@ class DeploymentStore {
   std::size_t NumScenes() const;
   /// Scene ids in insertion order.
   std::vector<std::string> SceneIds() const;
+  /// The scoring cost of each scene in SceneIds order: candidates x steps
+  /// summed over its replans, times its non-ego agents (the reward
+  /// evaluations `score` makes), from the row counts alone (no scene is read).
+  std::vector<double> SceneCosts() const;
   /// True when a scene with this id is stored.
   bool HasScene(const std::string& id) const;
 

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "log/deployment.h"
 
@@ -26,6 +27,10 @@ class SceneSource {
     (void)index;
     return name();
   }
+  /// An estimate of each scene's scoring cost (any unit, >= 0), to share
+  /// scenes out evenly over ranks; empty when the source cannot tell
+  /// without loading the scenes.
+  virtual std::vector<double> Costs() const { return {}; }
   /// Prepares for `workers` concurrent workers (e.g. one connection each).
   virtual void SetWorkers(int workers) { (void)workers; }
 };

@@ -195,6 +195,7 @@ struct SimulationResult {
   int replans = 0;        ///< logged replans (over the scene's duration; 0 without log_replans)
   int planner_calls = 0;  ///< every replan, the unlogged tail's included
   double planner_seconds = 0.0;  ///< wall time of all planner_calls (incl. prediction)
+  int suite_index = -1;          ///< the scene's index in its suite (SimulateSuite sets it)
 };
 
 /// Runs `scenario` in closed loop with the tree planner and `predictor`.

@@ -32,10 +32,13 @@ struct SuiteSummary {
 /// whatever the thread count; a killed run loses only scenes in flight or
 /// waiting for them. Exceptions from a scene or the sink stop the run and are
 /// rethrown (the lowest scene index's). `progress` may be null.
+/// `part` of `parts` (0 <= part < parts) runs only the scenes i with
+/// i % parts == part, the share of one rank of several (distributed/
+/// simulate_ranks.h); summary.scenes then counts that share.
 SuiteSummary SimulateSuite(const SuiteOptions& suite, const SimulationOptions& options,
                            const PredictorFactory& factory, int threads,
                            const std::function<bool(const std::string& id)>& skip,
                            const std::function<void(SimulationResult&& result)>& sink,
-                           Progress* progress);
+                           Progress* progress, int part = 0, int parts = 1);
 
 }  // namespace hindsight
