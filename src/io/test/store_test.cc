@@ -270,6 +270,43 @@ TEST_F(StoreTest, ReadOnlyStoreRefusesWritesAndNeverCreatesFiles) {
   EXPECT_THAT(files, ::testing::ElementsAre("scenes.db"));
 }
 
+TEST_F(StoreTest, ImmutableOpenReadsAnyPathAndNeverWrites) {
+  // Bytes that mean something in a URI ('%', '?', '#', a space) must not.
+  const auto odd = dir_ / "a %41 b?c#d.db";
+  { DeploymentStore::Open(odd, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+  const auto before = std::filesystem::last_write_time(odd);
+  {
+    auto store = DeploymentStore::Open(odd, Mode::kImmutable);
+    EXPECT_EQ(store.SceneIds(), std::vector<std::string>{"s1"});
+    EXPECT_EQ(store.GetScene("s1"), SmallDeployment("s1"));
+    EXPECT_THROW(store.PutScene(SmallDeployment("s2")), IoError);
+  }
+  EXPECT_EQ(std::filesystem::last_write_time(odd), before);
+  EXPECT_THAT(ErrorOf([&] { DeploymentStore::Open(dir_ / "none.db", Mode::kImmutable); }),
+              HasSubstr("no such store file"));
+}
+
+TEST_F(StoreTest, SceneCostsCountCandidateStepsTimesHumans) {
+  Deployment a = SmallDeployment("a");
+  Deployment b = SmallDeployment("b");
+  b.replans.push_back(b.replans.front());
+  auto expected = [](const Deployment& d) {
+    double cells = 0;
+    for (const Replan& r : d.replans) cells += r.num_candidates * r.horizon;
+    return cells * static_cast<double>(d.agents.size() - 1);
+  };
+  auto store = DeploymentStore::Open(path_, Mode::kCreate);
+  store.PutScene(b);
+  store.PutScene(a);
+  const std::vector<double> costs = store.SceneCosts();
+  ASSERT_EQ(costs.size(), 2u);
+  EXPECT_EQ(costs[0], expected(b));  // in SceneIds order: b, a
+  EXPECT_EQ(costs[1], expected(a));
+  // By hand: K = 3 x H = 5 per replan, two humans; b has 3 replans, a 2.
+  EXPECT_EQ(costs[0], 90);
+  EXPECT_EQ(costs[1], 60);
+}
+
 TEST_F(StoreTest, MissingFileIsAnIoErrorNamingIt) {
   const auto missing = dir_ / "missing.db";
   for (Mode mode : {Mode::kReadOnly, Mode::kReadWrite}) {
