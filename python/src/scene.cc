@@ -7,7 +7,6 @@
 // a scene built in Python passes exactly the checks, and fails with exactly
 // the one-line messages, of `hindsight import`.
 #include <fmt/format.h>
-#include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
 #include <algorithm>

@@ -4,7 +4,6 @@
 // are the CLI's: the same ScoreScenes, MineTable, BuildFailureSets.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
 #include <algorithm>
