@@ -186,15 +186,23 @@ void AddSimulateCommand(CLI::App& app) {
                  rows);
     }
     const double rate = s.seconds > 0 ? s.simulated_seconds / s.seconds : 0.0;
+    const std::string layout = ranks.size() > 1
+                                   ? fmt::format("{} ranks x {} threads", ranks.size(), s.threads)
+                                   : fmt::format("{} threads", s.threads);
+    const std::string writing = ranks.size() > 1
+                                    ? fmt::format(
+                                          "rank 0 decoding and writing scenes {:.1f} s ({:.1f} MB "
+                                          "received)",
+                                          s.sink_seconds, s.received_bytes / 1e6)
+                                    : fmt::format("writing scenes {:.1f} s", s.sink_seconds);
     std::fprintf(
         stderr,
         "simulate: %d scenes (%d simulated, %d already in the store) with predictor %s "
-        "in %.1f s on %s%d threads: %.1f scene-s per wall-s; planner %.1f%% of the "
-        "time; store %s\n",
-        s.scenes, s.simulated, s.skipped, predictor_name.c_str(), s.seconds,
-        ranks.size() > 1 ? fmt::format("{} ranks x ", ranks.size()).c_str() : "", s.threads, rate,
+        "in %.1f s on %s: %.1f scene-s per wall-s; planner %.1f%% of the time; %s; "
+        "store %s\n",
+        s.scenes, s.simulated, s.skipped, predictor_name.c_str(), s.seconds, layout.c_str(), rate,
         s.seconds > 0 ? 100.0 * s.planner_seconds / (s.seconds * s.threads * ranks.size()) : 0.0,
-        args->out.c_str());
+        writing.c_str(), args->out.c_str());
   });
 }
 

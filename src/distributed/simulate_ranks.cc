@@ -45,6 +45,8 @@ SuiteSummary SimulateSuiteAcrossRanks(const SuiteOptions& suite, const Simulatio
   // in order from its own runner; the others' are received, in order, from
   // their ranks (messages between two ranks keep their order).
   int next = 0;
+  double sink_seconds = 0.0, received_bytes = 0.0;
+  using Clock = std::chrono::steady_clock;
   auto hand_over_until = [&](int stop) {
     for (; next < stop; ++next) {
       const int owner = next % ranks;
@@ -52,12 +54,15 @@ SuiteSummary SimulateSuiteAcrossRanks(const SuiteOptions& suite, const Simulatio
       const bool skipped = owner == 0 || (skip && skip(MakeScenario(suite, next).id));
       if (!skipped) {
         const std::string bytes = comm.Receive(owner);
+        const auto t0 = Clock::now();  // the wait for the scene is not rank 0's work
+        received_bytes += static_cast<double>(bytes.size());
         WireReader in(bytes, fmt::format("simulate: scene {} from rank {}", next, owner));
         if (in.U64() != kScene)
           ThrowInvalid("simulate: rank {} sent no scene where scene {} was due", owner, next);
         Deployment log = ReadDeployment(&in);
         in.Finish();
         sink(std::move(log));
+        sink_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
       }
       if (progress != nullptr) progress->Advance();
     }
@@ -66,7 +71,9 @@ SuiteSummary SimulateSuiteAcrossRanks(const SuiteOptions& suite, const Simulatio
       suite, options, factory, threads, skip,
       [&](SimulationResult&& r) {
         hand_over_until(r.suite_index);
+        const auto t0 = Clock::now();
         sink(std::move(r.log));
+        sink_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
         if (progress != nullptr) progress->Advance();
         next = r.suite_index + 1;
       },
@@ -83,6 +90,8 @@ SuiteSummary SimulateSuiteAcrossRanks(const SuiteOptions& suite, const Simulatio
     total.planner_seconds += in.F64();
     in.Finish();
   }
+  total.sink_seconds = sink_seconds;
+  total.received_bytes = received_bytes;
   total.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return total;
 }

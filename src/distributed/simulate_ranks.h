@@ -23,7 +23,9 @@ namespace hindsight {
 /// scenes too, to know which to wait for. Only rank 0 calls `sink` and draws
 /// `progress` (over the whole suite; may be null). The summary on rank 0
 /// covers every rank: scenes of the suite, simulated, skipped, scene and
-/// planner seconds summed; seconds is rank 0's wall time, threads per rank.
+/// planner seconds summed; seconds is rank 0's wall time, threads per rank;
+/// sink_seconds the time rank 0 spent decoding received scenes and in `sink`
+/// (not waiting for them), received_bytes what it received.
 /// Other ranks return their own share's summary. Throws as SimulateSuite
 /// does, and InvalidInput when a rank's message does not fit.
 SuiteSummary SimulateSuiteAcrossRanks(const SuiteOptions& suite, const SimulationOptions& options,

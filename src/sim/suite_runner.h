@@ -21,6 +21,12 @@ struct SuiteSummary {
   double seconds = 0.0;            ///< wall time
   double simulated_seconds = 0.0;  ///< scene time simulated (s)
   double planner_seconds = 0.0;    ///< summed over workers
+  /// Wall time spent handing scenes to the sink (SimulateSuiteAcrossRanks,
+  /// rank 0: decoding the other ranks' scenes included, waiting for them
+  /// not); 0 from SimulateSuite.
+  double sink_seconds = 0.0;
+  /// Bytes rank 0 received from the other ranks (SimulateSuiteAcrossRanks).
+  double received_bytes = 0.0;
   int threads = 1;
 };
 
