@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "core/error.h"
@@ -42,50 +43,76 @@ class JsonBuilder {
   JsonBuilder(const std::string& source, std::string scene)
       : source_(source), scene_(std::move(scene)) {}
 
-  Json Convert(py::handle obj, const std::string& path, int depth) const {
+  /// The JSON value of `obj` (the whole document at depth 0).
+  Json Convert(py::handle obj, int depth) {
     PyObject* o = obj.ptr();
     if (o == Py_None) return nullptr;
     if (PyBool_Check(o)) return o == Py_True;
     if (PyLong_Check(o)) return Integer(o);
-    if (PyFloat_Check(o)) return Number(PyFloat_AsDouble(o), path);
+    if (PyFloat_Check(o)) return Number(PyFloat_AsDouble(o));
     if (PyUnicode_Check(o)) return obj.cast<std::string>();
-    if (py::isinstance<py::array>(obj)) return FromArray(obj.cast<py::array>(), path, depth);
+    if (py::isinstance<py::array>(obj)) return FromArray(obj.cast<py::array>(), depth);
     const bool mapping = PyDict_Check(o) || IsMapping(obj);
     if (mapping || PyList_Check(o) || PyTuple_Check(o)) {
-      if (depth >= kMaxJsonDepth)
-        ThrowInvalid("{}: JSON nested deeper than {} levels: no hindsight format nests that deep",
-                     source_, kMaxJsonDepth);
+      if (depth >= kMaxJsonDepth) TooDeep();
       if (!mapping) {
         Json out = Json::array();
         const py::sequence seq = py::reinterpret_borrow<py::sequence>(obj);
-        for (std::size_t i = 0; i < seq.size(); ++i)
-          out.push_back(Convert(seq[i], fmt::format("{}[{}]", path, i), depth + 1));
+        for (std::size_t i = 0; i < seq.size(); ++i) {
+          path_.push_back(i);
+          out.push_back(Convert(seq[i], depth + 1));
+          path_.pop_back();
+        }
         return out;
       }
       Json out = Json::object();
       for (const auto& [key, value] : py::dict(py::reinterpret_borrow<py::object>(obj))) {
         if (!PyUnicode_Check(key.ptr()))
           throw py::type_error(fmt::format("{}: {} key {}: keys must be strings", Where(),
-                                           path.empty() ? "top-level" : path,
+                                           path_.empty() ? "top-level" : Path(),
                                            py::repr(key).cast<std::string>()));
-        const std::string k = key.cast<std::string>();
-        out[k] = Convert(value, path.empty() ? k : path + "." + k, depth + 1);
+        std::string k = key.cast<std::string>();
+        path_.push_back(k);
+        out[std::move(k)] = Convert(value, depth + 1);
+        path_.pop_back();
       }
       return out;
     }
     // NumPy scalars (np.int64, np.bool_, ...) and anything else NumPy reads.
     if (py::isinstance(obj, py::module_::import("numpy").attr("generic")))
-      return FromArray(py::array::ensure(obj), path, depth);
+      return FromArray(py::array::ensure(obj), depth);
     throw py::type_error(fmt::format(
         "{}: {} = {}: a {} cannot be written in a log (numbers, strings, bools, None, lists, "
         "dicts and NumPy arrays can)",
-        Where(), path, py::repr(obj).cast<std::string>().substr(0, 60),
+        Where(), Path(), py::repr(obj).cast<std::string>().substr(0, 60),
         py::str(py::type::of(obj).attr("__name__")).cast<std::string>()));
   }
 
  private:
+  // One step of the path to the value being converted: a key or an index.
+  using PathPart = std::variant<std::string, std::size_t>;
+
+  // The field path as the JSON reader writes it: "replans[3].candidates[0][2]".
+  // Built only for a message, never per value.
+  std::string Path() const {
+    std::string out;
+    for (const PathPart& part : path_) {
+      if (const auto* key = std::get_if<std::string>(&part)) {
+        out += out.empty() ? *key : "." + *key;
+      } else {
+        out += fmt::format("[{}]", std::get<std::size_t>(part));
+      }
+    }
+    return out;
+  }
+
   std::string Where() const {
     return scene_.empty() ? source_ : fmt::format("{}: scene \"{}\"", source_, scene_);
+  }
+
+  [[noreturn]] void TooDeep() const {
+    ThrowInvalid("{}: JSON nested deeper than {} levels: no hindsight format nests that deep",
+                 source_, kMaxJsonDepth);
   }
 
   static bool IsMapping(py::handle obj) {
@@ -107,83 +134,79 @@ class JsonBuilder {
 
   // Non-finite numbers are not JSON: the reader's rule, worded as
   // ValidateDeployment words it.
-  Json Number(double v, const std::string& path) const {
+  Json Number(double v) const {
     if (!std::isfinite(v))
-      throw InvalidInput(FieldErrorMessage(source_, scene_, path, fmt::format("{}", v),
+      throw InvalidInput(FieldErrorMessage(source_, scene_, Path(), fmt::format("{}", v),
                                            "must be a finite number"));
     return v;
   }
 
   // An array of any rank: nested JSON arrays. In a float array of rank >= 2,
   // a row (last axis) of NaN only is `null`, an unobserved row of `states`.
-  Json FromArray(const py::array& raw, const std::string& path, int depth) const {
+  Json FromArray(const py::array& raw, int depth) {
     const char kind = raw.dtype().kind();
-    if (kind == 'U' || kind == 'S' || kind == 'O')
-      return Convert(raw.attr("tolist")(), path, depth);
+    if (kind == 'U' || kind == 'S' || kind == 'O') return Convert(raw.attr("tolist")(), depth);
     if (kind != 'b' && kind != 'i' && kind != 'u' && kind != 'f')
       throw py::type_error(fmt::format("{}: {}: arrays of dtype {} cannot be written in a log",
-                                       Where(), path, py::str(raw.dtype()).cast<std::string>()));
-    if (depth + raw.ndim() > kMaxJsonDepth)
-      ThrowInvalid("{}: JSON nested deeper than {} levels: no hindsight format nests that deep",
-                   source_, kMaxJsonDepth);
+                                       Where(), Path(), py::str(raw.dtype()).cast<std::string>()));
+    if (depth + raw.ndim() > kMaxJsonDepth) TooDeep();
     const std::vector<py::ssize_t> shape(raw.shape(), raw.shape() + raw.ndim());
+    const auto never = [](std::size_t, std::size_t) { return false; };
     if (kind == 'f') {
       const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
+      const double* v = a.data();
       return Walk(
-          shape, path, [&](std::size_t i, const std::string& p) { return Number(a.data()[i], p); },
+          shape, [&](std::size_t i) { return Number(v[i]); },
           [&](std::size_t first, std::size_t n) {
-            if (shape.size() < 2) return false;
-            for (std::size_t i = first; i < first + n; ++i)
-              if (!std::isnan(a.data()[i])) return false;
-            return n > 0;
+            if (shape.size() < 2 || n == 0) return false;
+            return std::all_of(v + first, v + first + n, [](double x) { return std::isnan(x); });
           });
     }
-    const auto none = [](std::size_t, std::size_t) { return false; };
     if (kind == 'b') {
       const auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(raw);
       return Walk(
-          shape, path, [&](std::size_t i, const std::string&) { return Json(a.data()[i]); }, none);
+          shape, [&](std::size_t i) { return Json(a.data()[i]); }, never);
     }
     if (kind == 'u') {
       const auto a =
           py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(raw);
       return Walk(
-          shape, path, [&](std::size_t i, const std::string&) { return Json(a.data()[i]); }, none);
+          shape, [&](std::size_t i) { return Json(a.data()[i]); }, never);
     }
     const auto a =
         py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(raw);
     return Walk(
-        shape, path, [&](std::size_t i, const std::string&) { return Json(a.data()[i]); }, none);
+        shape, [&](std::size_t i) { return Json(a.data()[i]); }, never);
   }
 
-  // Nested arrays over a C-order buffer: `element(i, path)` is flat element
-  // i, `null_row(first, n)` says whether the row of n elements at `first` is
-  // written as null.
+  // Nested arrays over a C-order buffer: `element(i)` is flat element i (the
+  // path names it), `null_row(first, n)` says whether the row of n elements at
+  // `first` is written as null.
   template <typename Element, typename NullRow>
-  static Json Walk(const std::vector<py::ssize_t>& shape, const std::string& path,
-                   const Element& element, const NullRow& null_row) {
-    if (shape.empty()) return element(0, path);
+  Json Walk(const std::vector<py::ssize_t>& shape, const Element& element,
+            const NullRow& null_row) {
+    if (shape.empty()) return element(0);
     std::vector<std::size_t> stride(shape.size(), 1);
     for (std::size_t d = shape.size() - 1; d > 0; --d)
       stride[d - 1] = stride[d] * static_cast<std::size_t>(shape[d]);
-    const auto walk = [&](const auto& self, std::size_t dim, std::size_t offset,
-                          const std::string& p) -> Json {
-      if (dim + 1 == shape.size() && null_row(offset, static_cast<std::size_t>(shape[dim])))
-        return nullptr;
+    const auto walk = [&](const auto& self, std::size_t dim, std::size_t offset) -> Json {
+      const bool last = dim + 1 == shape.size();
+      if (last && null_row(offset, static_cast<std::size_t>(shape[dim]))) return nullptr;
       Json out = Json::array();
       for (py::ssize_t i = 0; i < shape[dim]; ++i) {
-        const std::string child = fmt::format("{}[{}]", p, i);
         const std::size_t at = offset + static_cast<std::size_t>(i) * stride[dim];
-        out.push_back(dim + 1 == shape.size() ? element(at, child)
-                                              : self(self, dim + 1, at, child));
+        path_.push_back(static_cast<std::size_t>(i));
+        out.push_back(last ? element(at) : self(self, dim + 1, at));
+        path_.pop_back();
       }
       return out;
     };
-    return walk(walk, 0, 0, path);
+    return walk(walk, 0, 0);
   }
 
   const std::string& source_;
   std::string scene_;
+  std::vector<PathPart> path_;  ///< to the value being converted
 };
 
 // The scene of a dict laid out as a hindsight.deployment/1 document (NumPy
@@ -200,7 +223,7 @@ Scene SceneFromDict(py::handle doc, const std::string& source) {
   std::string scene;
   if (d.contains("scene") && PyUnicode_Check(py::object(d["scene"]).ptr()))
     scene = d["scene"].cast<std::string>();
-  const Json json = JsonBuilder(source, scene).Convert(doc, "", 0);
+  const Json json = JsonBuilder(source, scene).Convert(doc, 0);
   py::gil_scoped_release release;
   std::string text;
   try {
