@@ -621,6 +621,14 @@ void BindScene(py::module_& m) {
           py::arg("indent") = py::none(),
           "The scene's hindsight.deployment/1 document: compact (byte-identical to `hindsight\n"
           "export`) or pretty-printed with `indent` spaces.")
+      .def(py::pickle(
+          [](const Scene& s) { return py::make_tuple(WriteDeploymentJson(*s.d), s.origin); },
+          [](const py::tuple& t) {
+            const auto text = t[0].cast<std::string>();
+            const auto origin = t[1].cast<std::string>();
+            return Scene{std::make_shared<const Deployment>(ParseDeploymentJson(text, origin)),
+                         origin};
+          }))
       .def("__eq__", [](const Scene& a, const Scene& b) { return *a.d == *b.d; })
       .def("__ne__", [](const Scene& a, const Scene& b) { return !(*a.d == *b.d); })
       .def("__repr__", [](const Scene& s) {
@@ -727,7 +735,8 @@ void Put(DeploymentStore& store, const std::vector<Scene>& scenes, bool replace)
       if (store.HasScene(s.d->scene))
         ThrowInvalid("{}: scene \"{}\" is already stored (pass replace=True to replace it)",
                      store.path(), s.d->scene);
-  py::gil_scoped_release release;
+  // The GIL stays held: a DeploymentStore serves one thread at a time, and
+  // Python threads may share a Store.
   for (const Scene& s : scenes) store.PutScene(*s.d, replace);
 }
 

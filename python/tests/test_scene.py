@@ -137,6 +137,14 @@ def test_a_scene_built_from_numpy_arrays():
     assert hs.Scene.from_json(scene.to_json(indent=2)) == scene
 
 
+def test_scenes_pickle_for_other_processes(example_store):
+    import pickle
+
+    scene = hs.Store(example_store)[2]
+    again = pickle.loads(pickle.dumps(scene))
+    assert again == scene and again.origin == scene.origin
+
+
 def test_to_json_is_what_export_writes(example_store, tmp_path):
     out = tmp_path / "export.jsonl"
     run_cli("export", example_store, "--out", out)
