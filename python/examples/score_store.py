@@ -66,7 +66,8 @@ def main() -> None:
         print(f"  {rank:2d}  {scene:20s} {score:.4f}")
     agreement = hs.compare(scenes, metrics=["grm", "rm", "ade", "trfd"], top=args.top)
     row = dict(zip(agreement["metrics"], agreement["overlap"][0]))
-    print("share of GRM's failures the others also find: " + ", ".join(f"{m} {v:.2f}" for m, v in row.items()))
+    shares = ", ".join(f"{m} {v:.2f}" for m, v in row.items())
+    print(f"share of GRM's failures the others also find: {shares}")
 
     # 4. Open the worst scene's arrays: its worst replan, what was planned and predicted.
     with hs.Store(args.store) as store:
@@ -76,7 +77,8 @@ def main() -> None:
     replan = scene.replans[steps["replan"][worst]]
     best = int(steps["best"][worst])
     print(f"\n{scene!r}")
-    print(f"ego rows {scene.ego.rows.shape} ({', '.join(hs.STATE_COLUMNS)}), observed {scene.ego.observed.sum()}")
+    columns = ", ".join(hs.STATE_COLUMNS)
+    print(f"ego rows {scene.ego.rows.shape} ({columns}), observed {scene.ego.observed.sum()}")
     print(
         f"worst replan: {replan.index} at step {replan.step} (t = {replan.step * scene.dt_s:.1f} s), "
         f"GRM {steps['grm'][worst]:.3f}, RM {steps['rm'][worst]:.3f}"

@@ -817,9 +817,15 @@ void BindScenes(py::module_& m) {
   BindStore(m);
   m.def(
       "read",
-      [](const std::vector<std::filesystem::path>& paths) {
+      [](py::handle paths) {
+        // One path (str, os.PathLike) or a sequence of them.
+        const py::object fspath = py::module_::import("os").attr("fspath");
         std::vector<std::string> inputs;
-        for (const auto& p : paths) inputs.push_back(p.string());
+        if (PyUnicode_Check(paths.ptr()) || py::hasattr(paths, "__fspath__")) {
+          inputs.push_back(fspath(paths).cast<std::string>());
+        } else {
+          for (py::handle p : paths) inputs.push_back(fspath(p).cast<std::string>());
+        }
         std::vector<Scene> out;
         {
           py::gil_scoped_release release;
@@ -832,8 +838,9 @@ void BindScenes(py::module_& m) {
         return out;
       },
       py::arg("paths"),
-      "Every scene of stores (.db) and JSON / JSON Lines files, in order, as a list (for a\n"
-      "large store, iterate a Store instead). Scene ids must be unique across the inputs.");
+      "Every scene of a path or a list of paths of stores (.db) and JSON / JSON Lines files,\n"
+      "in order, as a list (for a large store, iterate a Store instead). Scene ids must be\n"
+      "unique across the inputs.");
   m.def(
       "write",
       [](const std::filesystem::path& path, py::handle scenes, bool replace) {

@@ -49,7 +49,8 @@ def test_a_field_error_is_parsed_into_its_parts():
     quoted = hs.InvalidInput('x.json: scene "s": agents[1].id = "a: b": duplicate agent id')
     assert (quoted.field, quoted.value, quoted.rule) == ("agents[1].id", '"a: b"', "duplicate agent id")
     other = hs.InvalidInput('b.jsonl:3: scene "t": duplicate scene id (also at demo.json)')
-    assert other.field is None and str(other) == 'b.jsonl:3: scene "t": duplicate scene id (also at demo.json)'
+    assert other.field is None
+    assert str(other) == 'b.jsonl:3: scene "t": duplicate scene id (also at demo.json)'
 
 
 # -- invalid logs: the CLI's messages ----------------------------------------

@@ -30,7 +30,8 @@ def clean_env():
 
 
 def run(cmd, **kwargs):
-    done = subprocess.run(list(map(str, cmd)), capture_output=True, text=True, env=kwargs.pop("env", clean_env()), **kwargs)
+    env = kwargs.pop("env", clean_env())
+    done = subprocess.run(list(map(str, cmd)), capture_output=True, text=True, env=env, **kwargs)
     assert done.returncode == 0, f"{' '.join(map(str, cmd))}:\n{done.stdout}\n{done.stderr}"
     return done.stdout
 
@@ -41,12 +42,14 @@ def test_pip_install_into_a_venv(tmp_path):
     run([PYTHON, "-m", "venv", "--system-site-packages", venv])
     env = clean_env()
     env["HINDSIGHT_BUILD_DIR"] = BUILD_DIR  # the build under test, not build/default
-    run([venv / "bin" / "pip", "install", "--no-build-isolation", "--no-index", SOURCE_DIR], env=env, cwd=tmp_path)
+    pip = [venv / "bin" / "pip", "install", "--no-build-isolation", "--no-index", SOURCE_DIR]
+    run(pip, env=env, cwd=tmp_path)
     where, numbers = run([venv / "bin" / "python", "-c", PROBE], cwd=tmp_path).splitlines()
     assert Path(where).is_relative_to(venv), where
     version, grm = numbers.split()
     assert float(grm) == pytest.approx(0.4621171572600098)
-    metadata = run([venv / "bin" / "python", "-c", "import importlib.metadata as m; print(m.version('hindsight'))"])
+    probe = "import importlib.metadata as m; print(m.version('hindsight'))"
+    metadata = run([venv / "bin" / "python", "-c", probe])
     assert metadata.strip() == version
 
 

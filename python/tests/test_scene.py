@@ -27,6 +27,8 @@ def test_store_is_a_sequence_of_scenes(example_store):
 def test_read_gives_the_stores_scenes(example_store):
     with hs.Store(example_store) as store:
         assert hs.read([example_store]) == list(store)
+        assert hs.read(example_store) == list(store)  # one path, a pathlib.Path
+        assert hs.read(str(example_store)) == list(store)
 
 
 def test_the_minimal_scene_field_by_field(minimal_scene_path):
@@ -44,7 +46,8 @@ def test_the_minimal_scene_field_by_field(minimal_scene_path):
     a2 = scene.agent("a2")
     assert (a2.index, a2.type, a2.length_m, a2.width_m) == (2, "vehicle", 4.8, 1.9)
     assert a2.rows.shape == (30, 4) and a2.rows.dtype == np.float64
-    assert a2.observed.dtype == np.bool_ and a2.observed.tolist() == [r is not None for r in doc["states"]["a2"]]
+    assert a2.observed.dtype == np.bool_
+    assert a2.observed.tolist() == [r is not None for r in doc["states"]["a2"]]
     assert a2.rows[12].tolist() == [0.0] * 4  # null in the file
     assert a2.rows[0].tolist() == doc["states"]["a2"][0]
     assert hs.Agent.columns == hs.STATE_COLUMNS == ("x_m", "y_m", "heading_rad", "speed_mps")

@@ -65,12 +65,19 @@ def test_every_column_is_the_clis_bit_for_bit(example_store, cli_scores):
     [
         (["--exact"], {"precision": "float64"}),
         (["--reference"], {"precision": "reference"}),
-        (["--metrics", "grm,ade", "--beta", "0.5", "--min-k", "2"], {"metrics": ["grm", "ade"], "beta": 0.5, "min_k": 2}),
-        (["--metrics", "trfd,rm", "--trfd-p", "0.35", "--closed-loop"], {"metrics": "trfd,rm", "trfd_p": 0.35, "closed_loop": True}),
+        (
+            ["--metrics", "grm,ade", "--beta", "0.5", "--min-k", "2"],
+            {"metrics": ["grm", "ade"], "beta": 0.5, "min_k": 2},
+        ),
+        (
+            ["--metrics", "trfd,rm", "--trfd-p", "0.35", "--closed-loop"],
+            {"metrics": "trfd,rm", "trfd_p": 0.35, "closed_loop": True},
+        ),
     ],
 )
 def test_options_are_the_clis(example_store, tmp_path, cli_args, kwargs):
-    run_cli("score", example_store, *cli_args, "--out", tmp_path / "s.json", "--steps", tmp_path / "st.json", "--quiet")
+    outputs = ["--out", tmp_path / "s.json", "--steps", tmp_path / "st.json"]
+    run_cli("score", example_store, *cli_args, *outputs, "--quiet")
     table, steps = hs.score(example_store, steps=True, **kwargs)
     assert assert_table_is_the_clis(table, tmp_path / "s.json") > 0
     assert assert_table_is_the_clis(steps, tmp_path / "st.json", key="rows") > 0
@@ -145,7 +152,8 @@ def test_score_files_read_and_write_like_the_clis(example_store, cli_scores, tmp
 )
 def test_mine_is_the_clis(example_store, cli_scores, tmp_path, metric, top, aggregate):
     out = tmp_path / "failures.txt"
-    run_cli("mine", cli_scores / "s.json", "--metric", metric, "--top", top, "--aggregate", aggregate, "--out", out)
+    options = ["--metric", metric, "--top", top, "--aggregate", aggregate]
+    run_cli("mine", cli_scores / "s.json", *options, "--out", out)
     mined = hs.mine(hs.score(example_store), metric=metric, top=top, aggregate=aggregate)
     assert mined["scene"].tolist() == out.read_text().split()
     assert mined["rank"].tolist() == list(range(1, len(mined["scene"]) + 1))
