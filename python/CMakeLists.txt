@@ -12,9 +12,15 @@
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
 endif()
-find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(Python3 3.9 COMPONENTS Interpreter Development.Module)
 set(PYTHON_EXECUTABLE ${Python3_EXECUTABLE})  # pybind11's older tools read this name
-find_package(pybind11 2.10 CONFIG REQUIRED)
+find_package(pybind11 2.10 CONFIG)
+if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+  message(FATAL_ERROR
+          "The Python module needs Python >= 3.9 with its headers and pybind11 >= 2.10 (Debian: "
+          "apt-get install python3-dev pybind11-dev python3-numpy; scripts/setup.sh does), or "
+          "configure with -DHINDSIGHT_BUILD_PYTHON=OFF")
+endif()
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/hindsight)
 # NO_EXTRAS: no LTO (its flags on two cores cost more than the bindings gain),
