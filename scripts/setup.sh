@@ -57,3 +57,12 @@ if [[ -z "${HOME:-}" && -z "${CCACHE_DIR:-}" ]]; then export CCACHE_DIR="$repo/b
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$repo}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-true}"
 cmake --preset "$preset" >/dev/null
 cmake --build --preset "$preset" -j "$(nproc)" ${targets[@]+"${targets[@]}"}
+# `import hindsight` for Debian's /usr/bin/python3 (docs/python.md): the package
+# into its platlib, /usr/local/lib/python3.11/dist-packages (as root, like the
+# packages above), after a full build of the default preset.
+if [[ "$preset" == default && ${#targets[@]} -eq 0 ]] && [[ -f build/default/python/hindsight/__init__.py ]]; then
+  if [[ $(id -u) -eq 0 ]]; then cmake --install build/default --component python >/dev/null
+  elif command -v sudo >/dev/null; then sudo cmake --install build/default --component python >/dev/null
+  else echo "setup: not root: use PYTHONPATH=$repo/build/default/python for import hindsight (docs/python.md)" >&2
+  fi
+fi

@@ -25,7 +25,8 @@ void WireWriter::Text(std::string_view s) {
 
 void WireWriter::F64s(std::span<const double> v) {
   U64(v.size());
-  bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  if (!v.empty())  // an empty span's data() may be null
+    bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
 }
 
 void WireReader::Need(std::size_t n) const {
@@ -59,7 +60,7 @@ std::string WireReader::Text() {
 std::vector<double> WireReader::F64s() {
   const std::size_t n = Count(sizeof(double));
   std::vector<double> v(n);
-  std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(double));
+  if (n > 0) std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(double));
   at_ += n * sizeof(double);
   return v;
 }
