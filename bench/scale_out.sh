@@ -8,6 +8,10 @@
 # rank count where rank 0's gathering becomes the limit).
 #   bench/scale_out.sh [workdir]        (default /tmp/hindsight-scale)
 #   SCENES=96 REPEATS=1 bench/scale_out.sh
+# The stores are ~3 MB a scene (2.9 GB for 960); the workdir holds two at a
+# time. On a slow disk the store's commit per scene (an fsync) and the
+# kernel's write-back of 3 GB take time and CPU from the run: a workdir on
+# tmpfs (/dev/shm/...) measures the computation alone (docs/benchmarks.md).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 hs="$repo/build/default/bin/hindsight"
@@ -46,9 +50,11 @@ for layout in "1 1" "1 2" "2 1"; do
   printf "%d rank(s) x %d thread(s): wall %7.2f s  %6.1f scenes/s   | %s\n" "$ranks" "$threads" \
     "${sim_wall[$layout]}" "$(awk -v s="$scenes" -v w="${sim_wall[$layout]}" 'BEGIN { print s / w }')" \
     "$(sed -E 's/.*planner/planner/' <<<"$line")"
+  if [[ "$out" != sim_1x1.db ]]; then  # the same bytes as one thread's, then gone
+    cmp sim_1x1.db "$out" && echo "   $out: byte-identical to sim_1x1.db" && rm -f "$out"
+  fi
 done
-cmp sim_1x1.db sim_1x2.db && cmp sim_1x1.db sim_2x1.db &&
-  echo "stores: byte-identical ($(du -m sim_1x1.db | cut -f1) MB each)"
+echo "stores: byte-identical ($(du -m sim_1x1.db | cut -f1) MB each)"
 
 echo "== score: the store of $scenes scenes, median of $repeats runs, table and per-replan table"
 cat sim_1x1.db >/dev/null  # the page cache holds it: we measure scoring, not the disk
@@ -73,15 +79,20 @@ cmp score_1x1.csv score_1x2.csv && cmp score_1x1.csv score_2x1.csv &&
   echo "tables: byte-identical"
 
 echo "== model of a cluster run (R ranks x 1 thread, from the costs measured above)"
-# simulate: rank 0 simulates its share and receives + writes every scene:
+# simulate: rank 0 simulates its share and decodes + writes every scene (a thread of
+#   its own receives them meanwhile):
 #   wall(R) = S (c / R + w),  c = one scene on one thread, w = rank 0's time per scene
 #   (decoded and written to the store; the transfer itself is not counted) -> the gather limits when c / R < w.
 # score: each rank reads its block from the shared store and scores it; rank 0
 #   gathers rows of a few kB: the limit is the shared file system's read bandwidth.
-c=$(awk -v w="${sim_wall["1 1"]}" -v s="$scenes" 'BEGIN { print w / s }')
+# c: thread-seconds per scene with both cores busy (the 1 rank x 2 threads run,
+# its store writes left out), how a cluster node runs; on this VM a lone
+# thread's speed varies by half from run to run, two busy ones by a few %.
+w2=$(sed -E 's/.*writing scenes ([0-9.]+) s.*/\1/' <<<"${sim_line["1 2"]}")
+c=$(awk -v w="${sim_wall["1 2"]}" -v x="$w2" -v s="$scenes" 'BEGIN { print (2 * w - x) / s }')
 w=$(sed -E 's/.*decoding and writing scenes ([0-9.]+) s.*/\1/' <<<"${sim_line["2 1"]}")
 mb=$(sed -E 's/.*\(([0-9.]+) MB received\).*/\1/' <<<"${sim_line["2 1"]}")
-received=$(( (scenes + 1) / 2 ))
+received=$(( scenes / 2 ))  # rank 1 of 2 owns the odd scenes
 store_mb=$(du -m sim_1x1.db | cut -f1)
 row_kb=$(awk -v a="$(stat -c %s score_1x1.csv)" -v b="$(stat -c %s steps_1x1.json)" -v s="$scenes" \
   'BEGIN { printf "%.2f", (a + b) / s / 1000 }')
@@ -89,7 +100,7 @@ cs=$(awk -v w="${score_wall["1 1"]}" -v s="$scenes" 'BEGIN { print w / s }')
 awk -v c="$c" -v w="$w" -v s="$scenes" -v mb="$mb" -v n="$received" -v store="$store_mb" \
   -v row="$row_kb" -v cs="$cs" 'BEGIN {
   wps = w / s  # rank 0 receives about half the scenes at 2 ranks; w is its time for all
-  printf "simulate: c = %.1f ms per scene per thread; rank 0 spent %.2f ms per scene decoding and writing it\n", 1000 * c, 1000 * wps
+  printf "simulate: c = %.1f ms per scene per thread (two busy threads, store writes left out); rank 0 spent %.2f ms per scene decoding and writing it\n", 1000 * c, 1000 * wps
   printf "          %.2f MB per scene on the wire (%d scenes received at 2 ranks)\n", mb / n, n
   for (r = 2; r <= 64; r *= 2) printf "          %2d ranks: %7.1f scenes/s predicted (%4.1fx one thread)\n", r, 1 / (c / r + wps), c / (c / r + wps)
   printf "          the gather limits beyond c / w = %.0f ranks: at most %.0f scenes/s (%.0f MB/s into rank 0)\n", c / wps, 1 / wps, mb / n / wps
