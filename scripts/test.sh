@@ -39,4 +39,11 @@ else
   "$repo/scripts/setup.sh" "$preset" chromium
 fi
 cd "$repo"
+# The set-up installed the Python module for Debian's /usr/bin/python3
+# (docs/python.md): it must import from anywhere, without PYTHONPATH.
+if [[ "$preset" == default && -f build/default/python/hindsight/__init__.py && $(id -u) -eq 0 ]]; then
+  where=$(cd / && env -u PYTHONPATH /usr/bin/python3 -c "import hindsight; print(hindsight.__file__)") ||
+    { echo "test.sh: /usr/bin/python3 cannot import hindsight after the set-up" >&2; exit 1; }
+  echo "test.sh: /usr/bin/python3 imports hindsight from $where"
+fi
 ctest --preset "$preset"

@@ -215,24 +215,9 @@ void AddCompareCommand(CLI::App& app) {
     if (metrics.empty()) ThrowInvalid("compare: {}: no metric columns to compare", args->scores);
     // --only A-B[-C...]: checked against the compared metrics before any output.
     std::vector<std::pair<std::string, std::vector<std::size_t>>> only;
-    for (const std::string& spec : args->only) {
-      std::vector<std::size_t> picked;
-      for (std::size_t start = 0;;) {
-        const std::size_t dash = spec.find('-', start);
-        const std::string name = spec.substr(start, dash - start);
-        const auto it = std::find(metrics.begin(), metrics.end(), name);
-        if (it == metrics.end())
-          throw UsageError(
-              fmt::format("compare: --only {}: \"{}\" is not one of the compared metrics ({})",
-                          spec, name, fmt::join(metrics, ", ")));
-        picked.push_back(static_cast<std::size_t>(it - metrics.begin()));
-        if (dash == std::string::npos) break;
-        start = dash + 1;
-      }
-      if (picked.size() < 2)
-        throw UsageError(fmt::format("compare: --only {}: expected A-B[-C...]", spec));
-      only.emplace_back(spec, std::move(picked));
-    }
+    for (const std::string& spec : args->only)
+      only.emplace_back(
+          spec, ParseOptionValue("compare: --only", [&] { return ParseOnlySpec(spec, metrics); }));
     const std::vector<FailureSet> sets =
         OnTable(args->scores, [&] { return BuildFailureSets(t, metrics, top, aggregate); });
     const CorrelationMatrix spearman =

@@ -306,20 +306,11 @@ py::dict Compare(py::handle table, py::handle metrics_obj, py::handle top,
   if (metrics.empty()) ThrowInvalid("compare: the table has no metric columns to compare");
   std::vector<std::pair<std::string, std::vector<std::size_t>>> picks;  // --only A-B[-C...]
   for (const std::string& s : only) {
-    std::vector<std::size_t> picked;
-    for (std::size_t start = 0;;) {
-      const std::size_t dash = s.find('-', start);
-      const std::string name = s.substr(start, dash - start);
-      const auto it = std::find(metrics.begin(), metrics.end(), name);
-      if (it == metrics.end())
-        ThrowInvalid("compare: only = \"{}\": \"{}\" is not one of the compared metrics ({})", s,
-                     name, fmt::join(metrics, ", "));
-      picked.push_back(static_cast<std::size_t>(it - metrics.begin()));
-      if (dash == std::string::npos) break;
-      start = dash + 1;
+    try {
+      picks.emplace_back(s, ParseOnlySpec(s, metrics));
+    } catch (const InvalidInput& e) {
+      ThrowInvalid("compare: only = {}", e.what());
     }
-    if (picked.size() < 2) ThrowInvalid("compare: only = \"{}\": expected A-B[-C...]", s);
-    picks.emplace_back(s, std::move(picked));
   }
   const std::vector<FailureSet> sets = BuildFailureSets(t, metrics, spec, agg);
   const CorrelationMatrix spearman = RankCorrelationMatrix(t, metrics, agg);

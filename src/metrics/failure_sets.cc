@@ -1,6 +1,7 @@
 #include "metrics/failure_sets.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -116,6 +117,24 @@ CorrelationMatrix RankCorrelationMatrix(const ScoreTable& table,
       m.values[r * n + c] = SpearmanCorrelation(scores[r], scores[c]);
   }
   return m;
+}
+
+std::vector<std::size_t> ParseOnlySpec(std::string_view spec,
+                                       std::span<const std::string> metrics) {
+  std::vector<std::size_t> picked;
+  for (std::size_t start = 0;;) {
+    const std::size_t dash = spec.find('-', start);
+    const std::string_view name = spec.substr(start, dash - start);
+    const auto it = std::find(metrics.begin(), metrics.end(), name);
+    if (it == metrics.end())
+      ThrowInvalid("{}: \"{}\" is not one of the compared metrics ({})", spec, name,
+                   fmt::join(metrics, ", "));
+    picked.push_back(static_cast<std::size_t>(it - metrics.begin()));
+    if (dash == std::string_view::npos) break;
+    start = dash + 1;
+  }
+  if (picked.size() < 2) ThrowInvalid("{}: expected A-B[-C...]", spec);
+  return picked;
 }
 
 }  // namespace hindsight

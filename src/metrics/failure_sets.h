@@ -85,6 +85,12 @@ MineResult MineTable(const ScoreTable& table, std::string_view metric, const Top
 /// it does not rank, so `top` does not apply to it. Scene indices are rows of
 /// `table`. Throws InvalidInput for an unknown metric or a missing column
 /// (the message names the column).
+/// Parses an "only in" spec `A-B[-C...]` (compare --only: the scenes in A's
+/// failure set and in none of B, C, ...) into indices into `metrics`, A
+/// first. Throws InvalidInput naming the spec: `grm-x: "x" is not one of
+/// the compared metrics (grm, rm)` or `grm: expected A-B[-C...]`.
+std::vector<std::size_t> ParseOnlySpec(std::string_view spec, std::span<const std::string> metrics);
+
 std::vector<FailureSet> BuildFailureSets(const ScoreTable& table,
                                          std::span<const std::string> metrics, const TopSpec& top,
                                          Aggregate aggregate);

@@ -198,3 +198,30 @@ TEST(RankCorrelationMatrixTest, MatchesHandComputedSpearman) {
 
 }  // namespace
 }  // namespace hindsight
+
+namespace hindsight {
+namespace {
+
+TEST(ParseOnlySpecTest, NamesIndexIntoTheComparedMetrics) {
+  const std::vector<std::string> metrics{"grm", "rm", "ade"};
+  EXPECT_EQ(ParseOnlySpec("grm-rm", metrics), (std::vector<std::size_t>{0, 1}));
+  EXPECT_EQ(ParseOnlySpec("ade-grm-rm", metrics), (std::vector<std::size_t>{2, 0, 1}));
+}
+
+TEST(ParseOnlySpecTest, BadSpecsAreOneLineNamingTheSpec) {
+  const std::vector<std::string> metrics{"grm", "rm"};
+  auto error = [&](std::string_view spec) {
+    try {
+      ParseOnlySpec(spec, metrics);
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("grm-x"), "grm-x: \"x\" is not one of the compared metrics (grm, rm)");
+  EXPECT_EQ(error("grm"), "grm: expected A-B[-C...]");
+  EXPECT_EQ(error("grm-"), "grm-: \"\" is not one of the compared metrics (grm, rm)");
+}
+
+}  // namespace
+}  // namespace hindsight
