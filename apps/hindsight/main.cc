@@ -43,8 +43,8 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr,
                  "hindsight: error: started by mpirun with %d ranks, but this build has no MPI "
-                 "support (no hindsight-mpi beside %s; install libopenmpi-dev and rebuild)\n",
-                 ranks, mpi.empty() ? "this program" : mpi.c_str());
+                 "support (%s is missing; install libopenmpi-dev openmpi-bin and rebuild)\n",
+                 ranks, mpi.empty() ? "hindsight-mpi" : mpi.c_str());
     return hindsight::cli::kUsageError;
   }
   hindsight::LocalCommunicator one;
