@@ -5,7 +5,8 @@
 job_start() {
   local repo
   repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-  "$repo/scripts/setup.sh" default --target hindsight  # the CLI and its plugin, no tests
+  # the CLI and its plugin, and the Python module (installed for /usr/bin/python3), no tests
+  "$repo/scripts/setup.sh" default --target hindsight --target hindsight_python
   hs="$repo/build/default/bin/hindsight"
   out="${OUT:-$repo/$1}"
   mkdir -p "$out"

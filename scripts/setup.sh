@@ -59,8 +59,8 @@ cmake --preset "$preset" >/dev/null
 cmake --build --preset "$preset" -j "$(nproc)" ${targets[@]+"${targets[@]}"}
 # `import hindsight` for Debian's /usr/bin/python3 (docs/python.md): the package
 # into its platlib, /usr/local/lib/python3.11/dist-packages (as root, like the
-# packages above), after a full build of the default preset.
-if [[ "$preset" == default && ${#targets[@]} -eq 0 ]] && [[ -f build/default/python/hindsight/__init__.py ]]; then
+# packages above), whenever the default preset has built it.
+if [[ "$preset" == default ]] && compgen -G "build/default/python/hindsight/_hindsight*.so" >/dev/null; then
   if [[ $(id -u) -eq 0 ]]; then cmake --install build/default --component python >/dev/null
   elif command -v sudo >/dev/null; then sudo cmake --install build/default --component python >/dev/null
   else echo "setup: not root: use PYTHONPATH=$repo/build/default/python for import hindsight (docs/python.md)" >&2
