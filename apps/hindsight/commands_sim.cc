@@ -105,10 +105,10 @@ void AddSimulateCommand(CLI::App& app) {
     // share and rank 0 writes every scene in suite order.
     Communicator& ranks = World();
     std::optional<DeploymentStore> store;
-    std::string stored_ids;  // the store's scene ids, one per line
+    std::map<std::string, bool> have;  // the store's scene ids
     if (ranks.rank() == 0) {
       store.emplace(DeploymentStore::Open(args->out, DeploymentStore::Mode::kCreate));
-      for (const std::string& id : store->SceneIds()) stored_ids += id + "\n";
+      for (const std::string& id : store->SceneIds()) have[id] = true;
     }
     // A resumed run must continue the same experiment: the scenes already there
     // must have been simulated with this predictor, behaviour, replicate, ego
@@ -124,9 +124,7 @@ void AddSimulateCommand(CLI::App& app) {
     };
     const std::map<std::string, std::string> absent_means = {
         {"replicate", "0"}, {"ego_noise", "0"}, {"replans", "logged"}};
-    std::map<std::string, bool> have;
     if (ranks.rank() == 0 && !args->replace) {
-      for (const std::string& id : store->SceneIds()) have[id] = true;
       for (int i = 0; i < args->suite.scenes; ++i) {
         const Scenario s = MakeScenario(args->suite, i);
         if (!have.count(s.id)) continue;
@@ -149,12 +147,15 @@ void AddSimulateCommand(CLI::App& app) {
         break;  // one check is enough: a store is written by one configuration
       }
     }
-    stored_ids = ranks.size() > 1 ? ranks.Broadcast(std::move(stored_ids)) : stored_ids;
-    have.clear();
-    for (std::size_t at = 0; at < stored_ids.size();) {
-      const std::size_t end = stored_ids.find('\n', at);
-      have[stored_ids.substr(at, end - at)] = true;
-      at = end + 1;
+    if (ranks.size() > 1) {  // the other ranks learn the ids, one per line
+      std::string ids;
+      for (const auto& [id, stored] : have) ids += id + "\n";
+      ids = ranks.Broadcast(std::move(ids));
+      for (std::size_t at = 0; at < ids.size();) {
+        const std::size_t end = ids.find('\n', at);
+        have[ids.substr(at, end - at)] = true;
+        at = end + 1;
+      }
     }
     std::map<std::string, std::vector<double>> by_template;  // collisions, cost, progress
     Progress progress("simulate", static_cast<std::size_t>(args->suite.scenes), "scenes");
