@@ -46,7 +46,7 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
-# LibTorch (Debian libtorch-dev, CPU): only the plugin src/torchplugin/ includes
+# LibTorch (Debian libtorch-dev, CPU): only the plugin src/learned/torch/ includes
 # and links it (core/plugin.h).
 if(HINDSIGHT_WITH_TORCH)
   find_package(Torch REQUIRED)
@@ -59,14 +59,20 @@ endif()
 
 include(cmake/HindsightModule.cmake)
 
-# Modules, bottom-up. Each may depend only on modules listed before it.
-# torchplugin is the LibTorch plugin: it depends on learned and genplan, and
-# nothing links it (they load it with dlopen).
-set(modules core geometry map dynamics log reward metrics io scoring traffic prediction
-            planning scenarios sim distributed learned generative tracks socialnav navstudy genplan torchplugin
-            casestudy report experiments)
+# Modules, bottom-up, as folders under src/. Each may depend only on modules
+# listed before it (docs/architecture.md has the map and the rule for where
+# new code goes). learned/torch is the LibTorch plugin: nothing links it, the
+# torch-free sides load it with dlopen.
+set(modules
+  core geometry metrics generative tracks report                      # foundations
+  driving/map driving/dynamics driving/log driving/reward driving/traffic
+  driving/prediction driving/planning driving/scenarios driving/sim driving/scoring
+  driving/io driving/example driving/report                           # the driving domain
+  socialnav/world perception socialnav/study                          # the reward-free domains
+  learned/predictor learned/planners learned/torch                    # learned models
+  casestudy distributed)                                              # across domains
 if(NOT HINDSIGHT_WITH_TORCH)
-  list(REMOVE_ITEM modules torchplugin)
+  list(REMOVE_ITEM modules learned/torch)
 endif()
 foreach(module ${modules})
   add_subdirectory(src/${module})

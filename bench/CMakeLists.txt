@@ -1,7 +1,7 @@
 # Benchmarks (Google Benchmark). They never gate CI on an absolute time.
 add_executable(hindsight_score_bench score_bench.cc)
 target_link_libraries(hindsight_score_bench PRIVATE hindsight::io hindsight::scoring
-                      hindsight::experiments benchmark::benchmark)
+                      hindsight::example benchmark::benchmark)
 set_target_properties(hindsight_score_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(hindsight_sim_bench sim_bench.cc)

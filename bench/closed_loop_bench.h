@@ -7,9 +7,9 @@
 
 #include <algorithm>
 
-#include "prediction/predictor.h"
-#include "scenarios/scenarios.h"
-#include "sim/closed_loop.h"
+#include "driving/prediction/predictor.h"
+#include "driving/scenarios/scenarios.h"
+#include "driving/sim/closed_loop.h"
 
 namespace hindsight::bench {
 

@@ -18,12 +18,12 @@
 #include <filesystem>
 #include <string>
 
-#include "socialnav/perception.h"
-#include "socialnav/rule_based.h"
-#include "torchplugin/cvae_sampler.h"
-#include "torchplugin/vqvae_sampler.h"
+#include "learned/torch/cvae_sampler.h"
+#include "learned/torch/vqvae_sampler.h"
+#include "perception/world.h"
+#include "socialnav/world/rule_based.h"
 
-namespace hindsight::genplan {
+namespace hindsight::learned::planners {
 namespace {
 
 std::string TempModel(const char* name) {
@@ -54,7 +54,7 @@ const CvaeSampler& Cvae() {
     const std::string path = TempModel("cvae.pt");
     CvaeTrainOptions o;
     o.loop.epochs = 1;
-    const socialnav::PerceptionWorld world;
+    const perception::PerceptionWorld world;
     TrainCvae(world.Generate(200, 0), world, o, path);
     CvaeSampler s(path);
     std::filesystem::remove(path);
@@ -77,11 +77,11 @@ void BM_VqVaeSample(benchmark::State& state) {
 BENCHMARK(BM_VqVaeSample)->Arg(250)->Arg(500)->Unit(benchmark::kMicrosecond);
 
 void BM_CvaeSample(benchmark::State& state) {
-  Run(state, Cvae(), socialnav::PerceptionRuleSampler::ToSamplerContext(true));
+  Run(state, Cvae(), perception::PerceptionRuleSampler::ToSamplerContext(true));
 }
 BENCHMARK(BM_CvaeSample)->Arg(250)->Arg(500)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
-}  // namespace hindsight::genplan
+}  // namespace hindsight::learned::planners
 
 BENCHMARK_MAIN();

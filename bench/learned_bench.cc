@@ -15,13 +15,13 @@
 #include <string>
 
 #include "bench/closed_loop_bench.h"
-#include "learned/dataset.h"
-#include "learned/learned_predictor.h"
-#include "learned/training.h"
-#include "prediction/constant_velocity.h"
-#include "scenarios/scenarios.h"
-#include "sim/closed_loop.h"
-#include "torchplugin/net.h"
+#include "driving/prediction/constant_velocity.h"
+#include "driving/scenarios/scenarios.h"
+#include "driving/sim/closed_loop.h"
+#include "learned/predictor/dataset.h"
+#include "learned/predictor/learned_predictor.h"
+#include "learned/predictor/training.h"
+#include "learned/torch/net.h"
 
 namespace hindsight::learned {
 namespace {

@@ -16,12 +16,12 @@
 #include <memory>
 #include <thread>
 
-#include "experiments/example_dataset.h"
-#include "io/scene_sources.h"
-#include "io/store.h"
-#include "reward/simd.h"
-#include "reward/tpp.h"
-#include "scoring/scorer.h"
+#include "driving/example/example_dataset.h"
+#include "driving/io/scene_sources.h"
+#include "driving/io/store.h"
+#include "driving/reward/simd.h"
+#include "driving/reward/tpp.h"
+#include "driving/scoring/scorer.h"
 
 namespace hindsight {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "bench/closed_loop_bench.h"
-#include "prediction/registry.h"
+#include "driving/prediction/registry.h"
 
 namespace hindsight {
 namespace {

@@ -3,7 +3,7 @@
 # Defines the library target hindsight_<name> (alias hindsight::<name>) from
 # src/<name>/, and, when TESTS are given, the test program hindsight_<name>_test
 # registered with CTest test by test. TORCH_TESTS are tests that need the
-# LibTorch plugin at run time (src/torchplugin/): they join the program, which
+# LibTorch plugin at run time (src/learned/torch/): they join the program, which
 # then depends on the plugin, only when HINDSIGHT_WITH_TORCH is on.
 # ONE_PROCESS_UNDER_SANITIZERS: in the sanitizer build the program runs as
 # one CTest test (all its tests in one process) instead of one per test:

@@ -41,7 +41,7 @@ hindsight_fuzz_target(deployment_json DEPS hindsight::io hindsight::scoring DICT
                       SEEDS ${seeds}/deployment_json)
 hindsight_fuzz_target(deployment_file DEPS hindsight::io DICT json.dict
                       SEEDS ${seeds}/deployment_file)
-hindsight_fuzz_target(socialnav_log DEPS hindsight::navstudy DICT json.dict
+hindsight_fuzz_target(socialnav_log DEPS hindsight::socialnav_study DICT json.dict
                       SEEDS ${seeds}/socialnav_log)
 hindsight_fuzz_target(score_table DEPS hindsight::io DICT json.dict SEEDS ${seeds}/score_table)
 hindsight_fuzz_target(tracks DEPS hindsight::tracks SEEDS ${seeds}/tracks)

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <exception>
 
+#include "driving/io/deployment_json.h"
 #include "fuzz/fuzz_oracle.h"
-#include "io/deployment_json.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace hindsight;

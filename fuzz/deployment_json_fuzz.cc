@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <exception>
 
+#include "driving/io/deployment_json.h"
+#include "driving/scoring/scorer.h"
 #include "fuzz/fuzz_oracle.h"
-#include "io/deployment_json.h"
-#include "scoring/scorer.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace hindsight;

@@ -8,8 +8,8 @@
 #include <exception>
 #include <string>
 
+#include "driving/io/score_files.h"
 #include "fuzz/fuzz_oracle.h"
-#include "io/score_files.h"
 
 namespace {
 

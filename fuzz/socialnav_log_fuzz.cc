@@ -1,5 +1,5 @@
 // libFuzzer target: one `hindsight.socialnav/1` deployment document
-// (navstudy::ParseDeploymentJson, the reader behind `socialnav import` and
+// (socialnav::study::ParseDeploymentJson, the reader behind `socialnav import` and
 // `socialnav score FILE`). Oracles (fuzz_oracle.h): refusals are one-line
 // library errors; an accepted deployment round-trips byte for byte.
 #include <cstddef>
@@ -7,17 +7,18 @@
 #include <exception>
 
 #include "fuzz/fuzz_oracle.h"
-#include "navstudy/format.h"
+#include "socialnav/study/format.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace hindsight;
-  navstudy::SocialNavDeployment d;
+  socialnav::study::SocialNavDeployment d;
   if (!fuzz::Accepts(
-          [&] { d = navstudy::ParseDeploymentJson(fuzz::Text(data, size), "fuzz.json"); }))
+          [&] { d = socialnav::study::ParseDeploymentJson(fuzz::Text(data, size), "fuzz.json"); }))
     return 0;
   try {
-    const std::string once = navstudy::DeploymentToJson(d);
-    fuzz::ExpectSame(navstudy::DeploymentToJson(navstudy::ParseDeploymentJson(once, "again.json")),
+    const std::string once = socialnav::study::DeploymentToJson(d);
+    fuzz::ExpectSame(socialnav::study::DeploymentToJson(
+                         socialnav::study::ParseDeploymentJson(once, "again.json")),
                      once, "write -> read -> write");
   } catch (const std::exception& e) {
     fuzz::Finding("an accepted deployment failed to round-trip", e.what());

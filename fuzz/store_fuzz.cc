@@ -6,9 +6,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "driving/io/deployment_json.h"
+#include "driving/io/store.h"
 #include "fuzz/fuzz_oracle.h"
-#include "io/deployment_json.h"
-#include "io/store.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace hindsight;

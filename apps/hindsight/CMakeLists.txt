@@ -1,14 +1,14 @@
 # The commands, as a library that both programs link: hindsight (main.cc) and,
 # when MPI is found, hindsight-mpi (mpi_main.cc), which mpirun starts through
 # hindsight; only hindsight-mpi links MPI.
-add_library(hindsight_cli STATIC run.cc cli.cc commands_data.cc commands_score.cc commands_sim.cc
-                                 commands_render.cc commands_report.cc commands_learn.cc
-                                 commands_genplan.cc commands_socialnav.cc commands_perception.cc
-                                 commands_casestudy.cc)
+add_library(hindsight_cli STATIC run.cc cli.cc commands/data.cc commands/score.cc commands/sim.cc
+                                 commands/render.cc commands/report.cc commands/learn.cc
+                                 commands/genplan.cc commands/socialnav.cc commands/perception.cc
+                                 commands/casestudy.cc)
 target_include_directories(hindsight_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hindsight_cli PUBLIC hindsight::io hindsight::scoring hindsight::experiments
-                                           hindsight::sim hindsight::report hindsight::prediction
-                                           hindsight::learned hindsight::navstudy hindsight::genplan
+target_link_libraries(hindsight_cli PUBLIC hindsight::io hindsight::scoring hindsight::example
+                                           hindsight::sim hindsight::driving_report hindsight::prediction
+                                           hindsight::learned hindsight::socialnav_study hindsight::perception hindsight::learned_planners
                                            hindsight::casestudy hindsight::distributed CLI11::CLI11)
 add_executable(hindsight main.cc)
 target_link_libraries(hindsight PRIVATE hindsight_cli)

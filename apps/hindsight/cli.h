@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "reward/reward.h"
+#include "driving/reward/reward.h"
 
 namespace hindsight::cli {
 

@@ -16,9 +16,10 @@
 
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
-#include "genplan/register.h"
-#include "learned/learned_predictor.h"
-#include "socialnav/register.h"
+#include "learned/planners/register.h"
+#include "learned/predictor/learned_predictor.h"
+#include "perception/register.h"
+#include "socialnav/world/register.h"
 
 namespace hindsight::cli {
 namespace {
@@ -73,9 +74,10 @@ int Run(int argc, char** argv, Communicator& ranks) {
       "CoRL 2024), and compares them with ADE/FDE and TRFD.\n"
       "Exit codes: 0 ok, 1 I/O error, 2 usage error, 3 invalid input, 70 internal error."};
   app.require_subcommand(1);
-  learned::RegisterLearnedPredictors();  // "learned:<checkpoint>", "torchscript:<module>"
-  socialnav::RegisterRuleSamplers();     // "socialnav-rules", "perception-rules"
-  genplan::RegisterLearnedSamplers();    // "vqvae:<checkpoint>", "cvae:<checkpoint>"
+  learned::RegisterLearnedPredictors();          // "learned:<checkpoint>", "torchscript:<module>"
+  socialnav::RegisterRuleSamplers();             // "socialnav-rules"
+  perception::RegisterRuleSamplers();            // "perception-rules"
+  learned::planners::RegisterLearnedSamplers();  // "vqvae:<checkpoint>", "cvae:<checkpoint>"
   app.set_version_flag("--version", "hindsight 0.1.0");
   AddExampleCommand(app);
   AddImportCommand(app);

@@ -21,7 +21,7 @@ class Error(Exception):
 
 
 # <source>: [scene "<id>": ]<field> = <value and rule>, the house format of
-# log/deployment.h FieldErrorMessage. Neither the source nor the field holds
+# driving/log/deployment.h FieldErrorMessage. Neither the source nor the field holds
 # ": " (paths and field paths do not).
 _FIELD_ERROR = re.compile(
     r'(?P<source>(?:(?!: ).)+): (?:scene "(?P<scene>.*?)": )?'

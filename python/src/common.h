@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "log/deployment.h"
+#include "driving/log/deployment.h"
 
 namespace hindsight::python {
 

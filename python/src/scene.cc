@@ -1,8 +1,8 @@
 // Scenes in Python (docs/python.md): read-only views of a Deployment
-// (log/deployment.h) whose arrays are zero-copy NumPy views, the store
-// (io/store.h), and scenes built from dicts of NumPy arrays.
+// (driving/log/deployment.h) whose arrays are zero-copy NumPy views, the store
+// (driving/io/store.h), and scenes built from dicts of NumPy arrays.
 //
-// A dict becomes a scene through the JSON reader itself (io/deployment_json.h):
+// A dict becomes a scene through the JSON reader itself (driving/io/deployment_json.h):
 // the dict is turned into the same JSON tree a file would hold and parsed, so
 // a scene built in Python passes exactly the checks, and fails with exactly
 // the one-line messages, of `hindsight import`.
@@ -21,10 +21,10 @@
 #include <vector>
 
 #include "core/error.h"
-#include "io/deployment_json.h"
-#include "io/json_guard.h"
-#include "io/scene_sources.h"
-#include "io/store.h"
+#include "driving/io/deployment_json.h"
+#include "driving/io/json_guard.h"
+#include "driving/io/scene_sources.h"
+#include "driving/io/store.h"
 #include "python/src/common.h"
 
 namespace hindsight::python {

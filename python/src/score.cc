@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "core/error.h"
-#include "io/scene_sources.h"
-#include "io/score_files.h"
+#include "driving/io/scene_sources.h"
+#include "driving/io/score_files.h"
+#include "driving/scoring/scorer.h"
 #include "metrics/failure_sets.h"
 #include "metrics/score_table.h"
 #include "python/src/common.h"
-#include "scoring/scorer.h"
 
 namespace hindsight::python {
 namespace {

@@ -17,19 +17,19 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
-#include "io/scene_sources.h"
-#include "io/score_files.h"
-#include "io/store.h"
-#include "learned/dataset.h"
-#include "learned/evaluation.h"
-#include "learned/learned_predictor.h"
-#include "learned/training.h"
+#include "driving/io/scene_sources.h"
+#include "driving/io/score_files.h"
+#include "driving/io/store.h"
+#include "driving/report/dataset_report.h"
+#include "driving/scenarios/scenarios.h"
+#include "driving/scoring/scorer.h"
+#include "driving/sim/suite_runner.h"
+#include "learned/predictor/dataset.h"
+#include "learned/predictor/evaluation.h"
+#include "learned/predictor/learned_predictor.h"
+#include "learned/predictor/training.h"
 #include "metrics/mining.h"
 #include "metrics/score_table.h"
-#include "report/dataset_report.h"
-#include "scenarios/scenarios.h"
-#include "scoring/scorer.h"
-#include "sim/suite_runner.h"
 
 namespace hindsight::casestudy {
 namespace {
@@ -761,7 +761,7 @@ CaseStudyResult RunCaseStudy(const std::string& base_model, const std::string& d
   WriteFileAtomically(path("tables.md"), Markdown(result, options, title));
   Say(log, fmt::format("tables -> {}, {}", result.tables_json, path("tables.md")));
 
-  // 7. The page over the deployment and the tables (report/dataset_report.h).
+  // 7. The page over the deployment and the tables (driving/report/dataset_report.h).
   const std::filesystem::path study[] = {dir};
   const DatasetReportSummary page =
       WriteDatasetReport(path("deploy.db"), path("scores.csv"), study, path("report.html"), {});

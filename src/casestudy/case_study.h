@@ -18,7 +18,7 @@
 //   dir/openloop/<model>.json open-loop errors per split
 //   dir/tables.json, dir/tables.md   the results, and the rows they come from
 //   dir/report.html, dir/renders/     the page over the base deployment with the
-//                             tables (report/dataset_report.h), its failure scenes' pages
+//                             tables (driving/report/dataset_report.h), its failure scenes' pages
 #pragma once
 
 #include <cstdio>

@@ -39,7 +39,7 @@ struct CaseStudyOptions {
   int epochs = 25;
   double lr = 5e-5;  ///< constant
   int batch_size = 32;
-  /// Parameter groups that train (learned/training.h); "auto" = the single
+  /// Parameter groups that train (learned/predictor/training.h); "auto" = the single
   /// group whose share of the parameters is closest to the paper's 8.5 %.
   std::string unfreeze = "auto";
   // Re-deployment.

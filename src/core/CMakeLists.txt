@@ -4,7 +4,7 @@ hindsight_module(NAME core
   TESTS test/atomic_file_test.cc test/parallel_test.cc test/progress_test.cc test/types_test.cc test/random_test.cc
         test/zip_check_test.cc)
 # The LibTorch plugin's loader (plugin.h): the ABI string both sides compare,
-# and where this build puts the plugin (src/torchplugin/), so that programs
+# and where this build puts the plugin (src/learned/torch/), so that programs
 # anywhere in the build tree find it.
 set_property(SOURCE plugin.cc APPEND PROPERTY COMPILE_DEFINITIONS
              HINDSIGHT_VERSION="${PROJECT_VERSION}")

@@ -1,12 +1,12 @@
 // The LibTorch plugin: everything that needs LibTorch (the learned
 // predictor's network, training and fine-tuning, TorchScript, the VQ-VAE and
 // CVAE planners) lives in one shared library, libhindsight_torch.so
-// (src/torchplugin/), which the rest of hindsight loads with dlopen only when
+// (src/learned/torch/), which the rest of hindsight loads with dlopen only when
 // a command or spec needs it. Nothing else links LibTorch, so `hindsight
 // --help`, `score`, `mine`, `render` ... never map it.
 //
 // The interface is a table of plain function pointers per module (e.g.
-// learned/backend.h), returned by one `extern "C"` entry point of the plugin
+// learned/predictor/backend.h), returned by one `extern "C"` entry point of the plugin
 // each. Those tables pass C++ types (std::string, std::function, the
 // modules' structs), so the plugin must come from the same build as the
 // program that loads it: on load, the plugin's ABI string

@@ -5,8 +5,8 @@
 #pragma once
 
 #include "distributed/communicator.h"
-#include "log/scene_source.h"
-#include "scoring/scorer.h"
+#include "driving/log/scene_source.h"
+#include "driving/scoring/scorer.h"
 
 namespace hindsight {
 

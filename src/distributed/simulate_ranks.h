@@ -9,7 +9,7 @@
 #include <string>
 
 #include "distributed/communicator.h"
-#include "sim/suite_runner.h"
+#include "driving/sim/suite_runner.h"
 
 namespace hindsight {
 

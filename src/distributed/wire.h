@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-#include "log/deployment.h"
+#include "driving/log/deployment.h"
 
 namespace hindsight {
 

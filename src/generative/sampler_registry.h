@@ -1,4 +1,4 @@
-// Generative planners by name ("spec"), as prediction/registry.h names
+// Generative planners by name ("spec"), as driving/prediction/registry.h names
 // predictors, so the CLI and the logs name a sampler with one string. The
 // generative module has no built-in sampler; the modules that implement them
 // register their families at start-up:

@@ -181,7 +181,7 @@ PolylineIndex::PolylineIndex(std::vector<std::vector<Point2>> polylines, double 
   for (const auto& [c, s] : pairs) cell_segments_[next[c]++] = segments_[s];
   // Each list nearest to the cell's centre first (ties by index): a query's
   // answer does not depend on the order, and a vectorised query that stops
-  // early (reward/lane_kernel.h) stops more often.
+  // early (driving/reward/lane_kernel.h) stops more often.
   for (std::size_t c = 0; c < num_cells; ++c) {
     const auto first = cell_segments_.begin() + static_cast<std::ptrdiff_t>(cell_start_[c]);
     const auto last = cell_segments_.begin() + static_cast<std::ptrdiff_t>(cell_start_[c + 1]);

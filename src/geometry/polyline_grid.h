@@ -1,5 +1,5 @@
 // The raw layout of a PolylineIndex (geometry/polyline.h), for vectorised
-// nearest-polyline queries (reward/lane_kernel.h). Plain data only, and no
+// nearest-polyline queries (driving/reward/lane_kernel.h). Plain data only, and no
 // C++ library header: per-instruction-set translation units include it, and
 // an inline function or template instantiated there could be picked by the
 // linker for code that runs on any CPU.

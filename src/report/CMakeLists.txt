@@ -1,21 +1,8 @@
+# The domain-free drawing layer every figure and page uses: the SVG canvas
+# (svg), charts (chart) and HTML pages (html). The driving pages are in
+# driving/report/, the social-navigation and perception figures in their own
+# domains.
 hindsight_module(NAME report
-  SOURCES svg.cc render.cc socialnav_figure.cc chart.cc html.cc casestudy_report.cc
-          dataset_report.cc
-  DEPS hindsight::scoring hindsight::log hindsight::geometry hindsight::metrics hindsight::navstudy
-       hindsight::io nlohmann_json::nlohmann_json
-  TESTS test/svg_test.cc test/render_test.cc test/socialnav_figure_test.cc test/chart_test.cc
-        test/casestudy_report_test.cc test/dataset_report_test.cc
-  TEST_DEPS hindsight::experiments)
-
-# The browser check (label "browser"): headless Chromium opens a generated
-# report and one of its scene pages (DOM, screenshot, console). Skipped, with
-# one line, when `chromium` is not on PATH.
-if(HINDSIGHT_BUILD_TESTS)
-  add_executable(hindsight_report_browser_test test/browser_test.cc)
-  target_link_libraries(hindsight_report_browser_test PRIVATE hindsight_report
-                        hindsight::experiments GTest::gtest GTest::gmock GTest::gtest_main)
-  target_compile_definitions(hindsight_report_browser_test
-                             PRIVATE HINDSIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(hindsight_report_browser_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 300
-                       PROPERTIES LABELS "browser")
-endif()
+  SOURCES svg.cc chart.cc html.cc
+  DEPS hindsight::core nlohmann_json::nlohmann_json
+  TESTS test/svg_test.cc test/chart_test.cc)

@@ -1,5 +1,5 @@
-// Small building blocks of the charts on report pages (report/dataset_report.h,
-// report/casestudy_report.h): number formatting for tables and tick labels,
+// Small building blocks of the charts on report pages (driving/report/dataset_report.h,
+// driving/report/casestudy_report.h): number formatting for tables and tick labels,
 // "nice" linear axis ranges, logarithmic axes over whole decades with a
 // separate slot for 0, the log-scale histogram with a separate zero bin,
 // colour maps for matrices, axes and a labelled heat-map grid. The SVG is

@@ -1,5 +1,5 @@
-// HTML pieces shared by the report pages (report/dataset_report.h,
-// report/casestudy_report.h): the page's stylesheet and tables with a
+// HTML pieces shared by the report pages (driving/report/dataset_report.h,
+// driving/report/casestudy_report.h): the page's stylesheet and tables with a
 // caption, a header row and right-aligned numeric columns. Pure and
 // deterministic; the HTML is also well-formed XML.
 #pragma once

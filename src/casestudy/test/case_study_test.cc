@@ -20,8 +20,8 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "learned/test/test_data.h"
-#include "learned/training.h"
+#include "learned/predictor/test/test_data.h"
+#include "learned/predictor/training.h"
 
 extern char** environ;
 

@@ -8,7 +8,7 @@
 #include "distributed/score_ranks.h"
 #include "distributed/simulate_ranks.h"
 #include "distributed/test/thread_communicator.h"
-#include "prediction/registry.h"
+#include "driving/prediction/registry.h"
 
 namespace hindsight {
 namespace {

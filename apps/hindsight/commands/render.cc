@@ -1,0 +1,156 @@
+// `hindsight render`: pictures of one scene in hindsight (SVG / HTML).
+#include "driving/report/render.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+
+#include "apps/hindsight/cli.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "driving/io/scene_sources.h"
+#include "driving/io/store.h"
+
+namespace hindsight::cli {
+namespace {
+
+constexpr std::size_t kIdsShown = 5;  // known scene ids listed for an unknown one
+constexpr int kStepsShown = 4;        // nearest replan steps listed for a bad --step
+
+// A few of `known`, those sharing the longest prefix with `wanted` first
+// (then in store order), as "a", "b", ... (N scenes).
+std::string SomeIds(const std::vector<std::string>& known, const std::string& wanted) {
+  auto common = [&](const std::string& id) {
+    std::size_t n = 0;
+    while (n < id.size() && n < wanted.size() && id[n] == wanted[n]) ++n;
+    return n;
+  };
+  std::vector<std::size_t> order(known.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return common(known[a]) > common(known[b]);
+  });
+  std::vector<std::string> shown;
+  for (std::size_t i = 0; i < order.size() && i < kIdsShown; ++i)
+    shown.push_back(fmt::format("\"{}\"", known[order[i]]));
+  if (shown.empty()) return "it has no scenes";
+  return fmt::format("known: {}{} ({} scene{})", fmt::join(shown, ", "),
+                     known.size() > shown.size() ? ", ..." : "", known.size(),
+                     known.size() == 1 ? "" : "s");
+}
+
+// The scene `id` of a store or a JSON / JSON Lines file. Stores are read by
+// id (no other scene is loaded); files are parsed and validated whole.
+Deployment LoadScene(const std::string& input, const std::string& id) {
+  const bool store = IsSqliteFile(input) || input.ends_with(".db") || input.ends_with(".sqlite");
+  std::vector<std::string> known;
+  if (store) {
+    const auto s = DeploymentStore::Open(input, DeploymentStore::Mode::kReadOnly);
+    if (s.HasScene(id)) return s.GetScene(id);
+    known = s.SceneIds();
+  } else {
+    auto source = OpenSceneSource({input});
+    for (std::size_t i = 0; i < source->size(); ++i) {
+      Deployment d = source->Load(i, 0);
+      if (d.scene == id) return d;
+      known.push_back(d.scene);
+    }
+  }
+  ThrowInvalid("render: {}: no scene \"{}\"; {}", input, id, SomeIds(known, id));
+}
+
+// RenderOptions::Validate's "view_radius_m = 0: must be > 0" in terms of the
+// command line: "--radius 0: must be > 0".
+std::string AsOption(const std::string& why) {
+  static const std::pair<const char*, const char*> kOptions[] = {
+      {"beta", "--beta"},
+      {"view_radius_m", "--radius"},
+      {"pixels_per_m", "--scale"},
+      {"strip_replans", "--top"},
+      {"play_interval_ms", "--interval-ms"}};
+  for (const auto& [field, option] : kOptions) {
+    const std::string prefix = std::string(field) + " = ";
+    if (why.starts_with(prefix)) return option + (" " + why.substr(prefix.size()));
+  }
+  return why;
+}
+
+}  // namespace
+
+void AddRenderCommand(CLI::App& app) {
+  struct Args {
+    std::string input, scene, out;
+    std::optional<std::int64_t> step;
+    RenderOptions options;
+    bool no_horizon_boxes = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "render",
+      "Draw one scene in hindsight: lanes, agents as boxes, the candidate set coloured by its\n"
+      "hindsight probability P(a_k) (Luce-Shepard, beta), the executed (blue) and hindsight-best\n"
+      "(green) candidate, each human's observed future (solid) against the predicted modes\n"
+      "(dashed), and GRM, RM, rewards, probabilities and ADE. --step N with .svg: that replan;\n"
+      "without --step, .svg: the replans with the highest GRM side by side; .html: every replan\n"
+      "as an animation with a GRM-over-time chart (opens at --step, or the highest GRM).");
+  cmd->add_option("input", args->input, "A store (.db) or a JSON / JSON Lines file")->required();
+  cmd->add_option("--scene", args->scene, "Scene id")->required();
+  cmd->add_option("--step", args->step, "Simulation step of a replan");
+  cmd->add_option("--out", args->out, "Output: file.svg or file.html")->required();
+  auto& o = args->options;
+  cmd->add_option("--beta", o.beta, "Luce-Shepard rationality beta (>= 0)")->capture_default_str();
+  cmd->add_option("--radius", o.view_radius_m, "View keeps to ego +- this, metres")
+      ->capture_default_str();
+  cmd->add_option("--scale", o.pixels_per_m, "Pixels per metre")->capture_default_str();
+  cmd->add_option("--top", o.strip_replans, "Replans in the .svg strip (without --step)")
+      ->capture_default_str();
+  cmd->add_option("--interval-ms", o.play_interval_ms, "HTML animation: milliseconds per frame")
+      ->capture_default_str();
+  cmd->add_flag("--no-horizon-boxes", args->no_horizon_boxes,
+                "Do not draw the humans' boxes at the end of the horizon");
+  AddPrecisionFlags(cmd, &o.precision);
+  cmd->callback([args] {
+    RenderOptions opt = args->options;
+    opt.horizon_boxes = !args->no_horizon_boxes;
+    if (const auto why = opt.Validate(); !why.empty()) throw UsageError("render: " + AsOption(why));
+    CheckOutputExtension("--out", args->out, {".svg", ".html"});
+    const bool html = args->out.ends_with(".html");
+
+    const Deployment d = LoadScene(args->input, args->scene);
+    std::optional<std::size_t> replan;
+    if (args->step) {
+      replan = FindReplanAtStep(d, *args->step);
+      if (!replan) {
+        if (d.replans.empty())
+          ThrowInvalid("render: {}: scene \"{}\" has no replans", args->input, d.scene);
+        ThrowInvalid(
+            "render: {}: scene \"{}\": --step {} is not a replan step; nearest replan steps: {} "
+            "({} replans, steps {}..{})",
+            args->input, d.scene, *args->step,
+            fmt::join(NearestReplanSteps(d, *args->step, kStepsShown), ", "), d.replans.size(),
+            d.replans.front().step, d.replans.back().step);
+      }
+    }
+    std::string document;
+    std::string what;
+    if (html) {
+      document = RenderSceneHtml(d, opt, args->input, replan);
+      what = fmt::format("{} replans of scene {}", d.replans.size(), d.scene);
+    } else if (replan) {
+      document = RenderReplanSvg(d, *replan, opt, args->input);
+      what = fmt::format("step {} of scene {}", *args->step, d.scene);
+    } else {
+      document = RenderStripSvg(d, opt, args->input);
+      what = fmt::format("the {} highest-GRM replans of scene {}",
+                         std::min<std::size_t>(d.replans.size(), opt.strip_replans), d.scene);
+    }
+    WriteFileAtomically(args->out, document);
+    std::fprintf(stderr, "render: wrote %s (%s, %.1f KiB)\n", args->out.c_str(), what.c_str(),
+                 static_cast<double>(document.size()) / 1024.0);
+  });
+}
+
+}  // namespace hindsight::cli

@@ -1,0 +1,133 @@
+// The deployment store: many scenes of hindsight.deployment/1 in one SQLite
+// file (`hindsight.store/1`), read back fast for scoring.
+//
+// Schema (one row per scene / lane / agent / replan / prediction; arrays are
+// BLOBs of little-endian float64 in row-major order with their shape in
+// integer columns, masks BLOBs of bytes 0/1):
+//   meta(key TEXT PRIMARY KEY, value TEXT)    format = 'hindsight.store/1',
+//                                             deployment_format = 'hindsight.deployment/1'
+//   scenes(scene INTEGER PRIMARY KEY, id TEXT UNIQUE, dt_s REAL, seed INTEGER,
+//          reward_name TEXT)                  `scene` orders scenes by insertion
+//   reward_params(scene, idx, name TEXT, value REAL)
+//   lanes(scene, idx, id, width_m, left, right, successors TEXT (JSON array),
+//         speed_limit_mps REAL NULL, num_points, centerline BLOB [num_points, 2])
+//   agents(scene, idx, id, type, length_m, width_m, is_ego, num_rows,
+//          rows BLOB [num_rows, 4], observed BLOB [num_rows] bytes)
+//   replans(scene, idx, step, num_candidates, horizon, executed,
+//           candidates BLOB [K, H, 4], num_predicted_rewards NULL | n,
+//           predicted_rewards BLOB [n] NULL)
+//   predictions(scene, replan, idx, agent (index into agents), num_modes,
+//               horizon, probs BLOB [num_modes], modes BLOB [num_modes, H, 2])
+//   scene_info(scene, idx, name, number REAL NULL, text NULL)   closed_loop, provenance
+//   scene_digest(scene PRIMARY KEY, digest INTEGER)  a 64-bit hash of every
+//                                             field, written with the scene (Check)
+// Child tables are keyed (scene, idx, ...) and ordered by idx.
+//
+// The file uses a rollback journal (not WAL), so opening read-only never
+// creates or modifies a file; readers run concurrently.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "driving/log/deployment.h"
+
+namespace hindsight {
+
+/// The format name in a store's meta table.
+inline constexpr const char* kStoreFormat = "hindsight.store/1";
+
+/// What DeploymentStore::Check found.
+struct StoreCheck {
+  std::size_t scenes = 0;             ///< scenes in the store
+  std::size_t verified = 0;           ///< of them, read back equal to the digest stored with them
+  std::size_t without_digest = 0;     ///< stored before digests existed: validated only
+  std::vector<std::string> problems;  ///< one line each; empty when the store is intact
+};
+
+/// A connection to a deployment store. Not thread-safe: give each thread its
+/// own (opening is cheap); many read-only connections may read the same file
+/// at once. Move-only.
+class DeploymentStore {
+ public:
+  enum class Mode {
+    kReadOnly,   ///< the file must exist and be a store; nothing is ever written
+    kReadWrite,  ///< the file must exist and be a store
+    kCreate,     ///< create the file when missing (or empty), else open it read-write
+    /// kReadOnly, and the file is promised not to change while open: SQLite
+    /// takes no locks and reads no journal (SQLite's `immutable`), which is
+    /// how many processes on a shared file system (NFS, Lustre) read one
+    /// store safely. Never open a store this way while something writes it.
+    kImmutable,
+  };
+
+  /// Opens the store at `path`. Throws IoError when the file is missing
+  /// (kReadOnly, kReadWrite) or cannot be opened, InvalidInput with
+  /// "<path>: not a hindsight store (<why>)" when it is not SQLite, lacks the
+  /// meta row or has another format, and "<path>: corrupt store (<why>)" when it
+  /// is truncated. kCreate without a folder to create it in, or in a folder
+  /// it may not write, is an IoError naming the folder; a store it was to
+  /// create and could not (a full disk) leaves no file behind.
+  static DeploymentStore Open(const std::filesystem::path& path, Mode mode);
+
+  DeploymentStore(DeploymentStore&&) noexcept;
+  DeploymentStore& operator=(DeploymentStore&&) noexcept;
+  ~DeploymentStore();
+
+  /// The path as given to Open, used in messages.
+  const std::string& path() const;
+
+  /// Number of scenes.
+  std::size_t NumScenes() const;
+  /// Scene ids in insertion order.
+  std::vector<std::string> SceneIds() const;
+  /// The scoring cost of each scene in SceneIds order: candidates x steps
+  /// summed over its replans, times its non-ego agents (the reward
+  /// evaluations `score` makes), from the row counts alone (no scene is read).
+  std::vector<double> SceneCosts() const;
+  /// True when a scene with this id is stored.
+  bool HasScene(const std::string& id) const;
+
+  /// Stores one scene in one transaction: the whole scene lands or nothing
+  /// does. Validates it first (ValidateScene, source = the store path).
+  /// An id already stored is an InvalidInput unless `replace`, which swaps the
+  /// scene in place (it keeps its position in SceneIds). Throws IoError on a
+  /// read-only store or a SQLite failure.
+  void PutScene(const Deployment& d, bool replace = false);
+  /// PutScene unless a scene with this id is stored already, decided inside
+  /// the write transaction: two writers racing on one id both succeed, one
+  /// adding the scene and the other skipping it (a resumed import next to a
+  /// running one). Returns whether this call added it.
+  bool PutSceneIfAbsent(const Deployment& d);
+
+  /// Reads the scene with this id, validated. Throws InvalidInput when there
+  /// is none or its content breaks a rule (corrupt store), IoError on a SQLite
+  /// failure.
+  Deployment GetScene(const std::string& id) const;
+  /// Reads the scene at `ordinal` in SceneIds order; InvalidInput when
+  /// ordinal >= NumScenes().
+  Deployment GetSceneAt(std::size_t ordinal) const;
+
+  /// Checks the whole store: SQLite's integrity_check, rows that belong to
+  /// no scene, and every scene read back, re-validated and compared with the
+  /// digest of all its fields written with it (scenes stored by a
+  /// hindsight before digests existed are validated only: StoreCheck::verified
+  /// counts the others). A broken scene is a problem listed, not an
+  /// exception; `scene_done` is called after each scene (progress).
+  StoreCheck Check(const std::function<void()>& scene_done = {}) const;
+
+ private:
+  struct Impl;
+  explicit DeploymentStore(std::unique_ptr<Impl> impl);
+  // Open's second half: opens the file SQLite-side, creates the schema when
+  // asked, checks it is a store.
+  static DeploymentStore OpenWith(std::unique_ptr<Impl> impl, Mode mode);
+  bool Put(const Deployment& d, bool replace, bool skip_if_stored);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hindsight

@@ -1,0 +1,394 @@
+// Reactive rule-based traffic (docs/method.md §2, the stand-in for BITS agents):
+// IDM car-following on the bumper-to-bumper gap in which the robot counts as a
+// leader, MOBIL lane changes, gap acceptance and yielding at intersections and
+// merges, stopped and parked vehicles; per-driver parameters drawn from a
+// named behaviour distribution ("source" for predictor training data,
+// "deployment" shifted from it).
+//
+// Vehicles live on a LaneNetwork: each follows a route (a lane sequence along
+// successors) at arc length s with a lateral offset from its lane's centre.
+//
+// The rules of one step (TrafficWorld::Step), all evaluated on the state at
+// the start of the step and applied to every vehicle at once (lane changes
+// are decided in index order, each seeing the earlier ones):
+//
+// * Path occupancy (one mechanism for every leader). A vehicle's path is its
+//   current lane followed by the next lanes of its route up to
+//   TrafficOptions::lookahead_m (the last lane of a route extends straight
+//   past its end). Another road user (a vehicle, or the ego when
+//   DriverParams::reacts_to_ego) is in the path when its centre projects onto
+//   the path ahead of the vehicle's centre and its lateral extent (its box
+//   turned by its heading relative to the path) overlaps the corridor
+//   [min(lat, 0) - w/2, max(lat, 0) + w/2] (lat the vehicle's own offset, w
+//   its lane's width): the lane plus, during a lane change, the strip back
+//   to where it is. So the robot is a leader as soon as part of it is in the
+//   lane, and a vehicle that is leaving a lane stays a leader there until it
+//   is out. A vehicle that has switched into a lane (a lane change in
+//   progress) counts as at that lane's centre at once, so its new followers
+//   react immediately (as in MOBIL). Users heading within 45° of the path (or
+//   against it) are car-following leaders at speed max(0, v cos Δheading);
+//   users crossing it (45°..135°) are leaders at speed 0, unless they will
+//   have left the corridor (at their speed) 0.5 s before the vehicle could
+//   reach them, and unless both see each other crossing, when only the one
+//   with the larger priority key (below) brakes. The gap is bumper to bumper
+//   along the path: Δs minus the vehicle's half length minus the user's half
+//   extent along the path. The acceleration is the minimum of IDM on the
+//   nearest leader, on a lane end and on a give-way line.
+// * Lane ends. A lane "ends" (TrafficWorld::LaneEnds) when no successor
+//   runs on from it (starts within 1 m of its end) while a left/right
+//   neighbour runs on past its end (an acceleration lane, a dropped lane),
+//   or when it and a neighbour run on into a common successor and it is the
+//   one that bends more (a tapered acceleration lane; a tie drops the right
+//   one). A stopped obstacle stands where a vehicle centred on the lane would
+//   be half in the neighbour (the taper), else at the lane's end: it gives
+//   MOBIL the incentive to leave (a forced merge, taken even by drivers with
+//   may_change_lanes = false); nobody changes into such a lane. Such lane
+//   pairs are not give-way conflicts.
+// * MOBIL. A vehicle reconsiders its lane when its period ticks: vehicle i at
+//   the step where floor(time_s / mobil_period_s + frac(0.618 i)) increases
+//   (deterministic, spread over vehicles). Candidates are the left and right
+//   neighbours of its lane that exist at its position (s within the
+//   neighbour, within 30° of its heading) and do not end; the right is
+//   tried first and the larger incentive wins. No change while one is in
+//   progress, on a lane with conflict points (intersection connectors),
+//   while committed to or held at a give-way line, or when stopped. MOBIL
+//   accelerations are IDM on car-following leaders and lane ends (not
+//   give-way lines); a target with a bumper gap < 1 m ahead or behind is
+//   never safe. Followers are judged with their own IDM parameters, the ego
+//   with the deciding driver's (a driver expects others to drive like it),
+//   and only by drivers that react to it. The change switches the vehicle to
+//   the neighbour at once (s re-projected, lateral_m = the offset from the
+//   new centre, e.g. ±3.6) and lateral_m then goes to 0 along the quintic
+//   1 - (10u³ - 15u⁴ + 6u⁵), u = elapsed / lane_change_duration_s; its yaw
+//   is atan2(dlateral/dt, max(v, 1 m/s)) bounded to ±0.35 rad. The route is
+//   re-derived from the new lane with RouteAlongSuccessors, heading where
+//   the old route's next lane went.
+// * Gap acceptance. Conflict points are precomputed once per world: the
+//   crossings of two lane centrelines that are not successor/predecessor or
+//   left/right of each other (points where both lanes start, a diverge, are
+//   not conflicts) and merge points (two lanes that end within 1 m of each
+//   other at a common successor). A lane with conflict points has a give-way
+//   line at max(0, s_first_conflict - 10 m). A vehicle whose path reaches a
+//   give-way line it has not crossed checks, for every conflict point of that
+//   lane, every user with priority over it that heads for the conflicting
+//   lane within its path (at least lookahead_m, and 10 s at its speed) and
+//   has not cleared the point (rear past it by half the lane width + 1 m).
+//   It accepts a user j when j's arrival time t_j (front at the point; j
+//   accelerating at its max_accel up to its desired speed; the ego at its
+//   current speed) is >= max(t_line + critical_gap_s, t_clear + 1 s), with
+//   t_line and t_clear its own earliest times to reach the line and to clear
+//   the point, or when j will have cleared the point (at its current speed)
+//   1 s before it arrives there. A driver that was held waits a further
+//   reaction_gap_s (Vehicle::hesitation_left_s counts it down) once every
+//   gap is acceptable. An accepted gap within the comfortable stopping
+//   distance v²/(2b) + 2 m of the line commits it (Vehicle::committed_lane:
+//   it no longer yields there); so does being past the point of no return
+//   (v²/(2 max_brake) > distance to the line). An unaccepted line is a
+//   stopped obstacle s0 - 1 m beyond it (the driver stops about 1 m before
+//   it). A committed driver does not re-check: only the crossing-leader rule
+//   above protects it from a user that enters its path afterwards.
+// * Priority (deterministic, never a deadlock): vehicles are ordered by the
+//   key (group, t, index): group 0 for vehicles committed to or inside a
+//   conflict lane, stopped, or with no give-way line ahead; otherwise
+//   1 + (2 when the line's lane is off TrafficOptions::priority_axis_rad) +
+//   (1 when it turns more than 30°); t is the time to reach the line
+//   (negative past it). A vehicle queued behind one that has not crossed its
+//   own line takes that one's key when larger, so the smallest key is the
+//   head of a queue. A vehicle yields only to vehicles of smaller key and,
+//   when it reacts to the robot, always to the ego (an ego slower than
+//   0.5 m/s that is not on the conflicting lane counts as not coming). The
+//   smallest key never waits for another vehicle, so some vehicle always
+//   proceeds, and two vehicles never both enter on each other's account. So:
+//   the priority road before the others, straight traffic before turning
+//   traffic, then first come first served.
+// * Stopped vehicles (DriverParams::stopped) never move; they are leaders
+//   and conflicting users for the others.
+// * Motion: v ← max(0, v + a dt), s ← s + the distance covered (a stop within
+//   the step stops there); a vehicle passing the end of its lane moves to the
+//   next lane of its route, past the end of its route it keeps going along
+//   the last lane's extension.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/random.h"
+#include "core/types.h"
+#include "driving/map/lane_geometry.h"
+
+namespace hindsight {
+
+/// Intelligent Driver Model parameters (defaults: docs/method.md §2).
+struct IdmParams {
+  double desired_speed_mps = 13.9;  ///< v0, > 0
+  double max_accel_mps2 = 3.0;      ///< a, > 0
+  double comfort_decel_mps2 = 5.0;  ///< b, > 0
+  double time_gap_s = 1.5;          ///< T, >= 0
+  double min_gap_m = 5.0;           ///< s0, >= 0
+  double exponent = 4.0;            ///< δ, > 0
+  /// Empty when valid, else a message naming the field and value.
+  std::string Validate() const;
+};
+
+/// IDM acceleration (m/s²) at speed v behind a leader at speed v_lead with
+/// bumper-to-bumper gap `gap_m` (pass gap_m = +inf for a free road):
+///   a [1 − (v/v0)^δ − (s*/s)²],  s* = s0 + max(0, vT + v Δv / (2√(ab))), Δv = v − v_lead.
+/// A gap <= 0 gives the maximum braking of `max_brake_mps2`. The result is
+/// clamped to [−max_brake_mps2, a]. Negative speeds count as 0.
+double IdmAcceleration(const IdmParams& p, double v_mps, double v_lead_mps, double gap_m,
+                       double max_brake_mps2 = 9.0);
+
+/// MOBIL lane-change parameters (defaults: docs/method.md §2).
+struct MobilParams {
+  double politeness = 0.0;           ///< p (may be < 0: a driver that gains from others braking)
+  double gain_threshold_mps2 = 0.2;  ///< Δa_th, >= 0
+  double safe_braking_mps2 = 2.0;    ///< b_safe, > 0: the new follower may brake at most this
+  double right_bias_mps2 = 0.0;      ///< Δa_bias >= 0 (keep-right incentive)
+  std::string Validate() const;
+};
+
+/// The MOBIL criterion for one candidate change. Accelerations are IDM
+/// accelerations now (`*_now`) and after the change (`*_after`):
+///   safe:      new_follower_after >= −b_safe
+///   incentive: (me_after − me_now) + p [(new_follower_after − new_follower_now)
+///              + (old_follower_after − old_follower_now)] + bias − Δa_th > 0
+/// (a missing follower contributes 0 now and after).
+struct MobilInputs {
+  double me_now = 0.0, me_after = 0.0;
+  double new_follower_now = 0.0, new_follower_after = 0.0;
+  double old_follower_now = 0.0, old_follower_after = 0.0;
+  /// Added to the incentive: + for a change towards the preferred side (the
+  /// world passes +right_bias_mps2 for a change to the right, − for the left).
+  double bias_mps2 = 0.0;
+};
+struct MobilDecision {
+  bool safe = false;
+  double incentive_mps2 = 0.0;  ///< left side of the incentive test (threshold subtracted)
+  bool change = false;          ///< safe and incentive > 0
+};
+MobilDecision EvaluateMobil(const MobilParams& p, const MobilInputs& in);
+
+/// Everything that makes one driver behave as it does.
+struct DriverParams {
+  IdmParams idm;
+  MobilParams mobil;
+  double lane_change_duration_s = 3.0;  ///< lateral move from one centre to the next, > 0
+  double critical_gap_s = 4.0;          ///< gap acceptance: the smallest time to the arrival
+                                        ///< of a priority user (counted from its own arrival at
+                                        ///< the give-way line) it will enter in front of, >= 0
+  double reaction_gap_s = 0.0;          ///< hesitation (s), >= 0: after being held at a
+                                        ///< give-way line, the extra wait once the gap opens
+  bool reacts_to_ego = true;            ///< counts the robot as a leader / priority user
+  bool stopped = false;                 ///< stands still whatever happens (broken down, parked)
+  bool may_change_lanes = true;
+  /// Which component of its distribution the driver came from ("normal",
+  /// "hesitant", "aggressive"); informative only, the rules never read it.
+  std::string style = "normal";
+  /// Empty when valid, else a message naming the field and value.
+  std::string Validate() const;
+};
+
+/// A named distribution of DriverParams. L is the lane's speed limit.
+///   "source":     the predictors' training traffic, docs/method.md §2 defaults with
+///                 modest spread (all uniform): v0 ∈ L·[0.9, 1.1], a ∈ [2.5, 3.5],
+///                 b ∈ [4.5, 5.5], T ∈ [1.2, 1.8], s0 ∈ [4, 6], δ = 4, p = 0,
+///                 Δa_th = 0.2, b_safe ∈ [1.5, 2.5], lane change ∈ [2.5, 3.5] s,
+///                 critical gap ∈ [3.5, 4.5] s, no hesitation, all react to the
+///                 robot; no stopped vehicles of its own (scenarios place them).
+///   "deployment": a shifted mixture:
+///     30 % "hesitant":   v0 ∈ L·[0.7, 0.9], a ∈ [1.5, 2.5], b ∈ [3, 4],
+///                        T ∈ [2, 3], s0 ∈ [5, 7], p ∈ [0.2, 0.5], Δa_th = 0.5,
+///                        b_safe = 1.5, lane change ∈ [4, 5] s, critical gap ∈ [6, 8] s,
+///                        hesitation ∈ [1, 2.5] s, 30 % never change lanes;
+///     30 % "aggressive": v0 ∈ L·[1.1, 1.3], a ∈ [3.5, 4.5], b ∈ [6, 7],
+///                        T ∈ [0.5, 0.9], s0 ∈ [1.5, 2.5], p = −0.3,
+///                        Δa_th ∈ [0, 0.05], b_safe ∈ [5, 7] (cut-ins into small
+///                        gaps), lane change ∈ [1.5, 2.2] s, critical gap ∈ [1.5, 2.5] s,
+///                        40 % ignore the robot;
+///     40 % "normal":     source-like with v0 ∈ L·[0.8, 1.2], 10 % ignore the robot.
+///   "deployment-hard": the case study's harder shift (docs/casestudy.md):
+///     20 % "hesitant" as above;
+///     60 % "aggressive": v0 ∈ L·[1.15, 1.35], a ∈ [4, 5], b ∈ [6.5, 7.5],
+///                        T ∈ [0.4, 0.7], s0 ∈ [1, 2], p = −0.5, Δa_th ∈ [0, 0.02],
+///                        b_safe ∈ [6, 8], lane change ∈ [1.2, 1.8] s, critical gap
+///                        ∈ [1, 1.8] s, 70 % ignore the robot;
+///     20 % "normal":     as above, 20 % ignore the robot.
+class BehaviorDistribution {
+ public:
+  /// Throws InvalidInput naming the distribution unless it is one of Names().
+  static BehaviorDistribution Named(const std::string& name);
+  /// "source", "deployment", "deployment-hard".
+  static std::vector<std::string> Names();
+  const std::string& name() const { return name_; }
+  /// Draws one driver; `speed_limit_mps` (> 0, else InvalidInput) scales the
+  /// desired speed. Deterministic in the state of `rng`.
+  DriverParams Sample(Rng& rng, double speed_limit_mps) const;
+  /// The distribution's typical driver (what a predictor that assumes this
+  /// distribution uses for everyone): no randomness. Each number is its
+  /// mean over the distribution (mixture-weighted); flags take the majority
+  /// value; style "nominal".
+  DriverParams Nominal(double speed_limit_mps) const;
+
+ private:
+  explicit BehaviorDistribution(std::string name) : name_(std::move(name)) {}
+  std::string name_;
+};
+
+/// One human vehicle of the traffic model.
+struct Vehicle {
+  std::string id;
+  std::string type = "vehicle";  ///< "vehicle", "truck", ...
+  BoxSize size{4.5, 1.9};
+  DriverParams params;
+  std::vector<int> route;  ///< lane indices, each a successor of the previous
+  int route_pos = 0;       ///< index into route of the current lane
+  double s_m = 0.0;        ///< arc length on the current lane's curve
+  double lateral_m = 0.0;  ///< offset from the current lane's centre, + left
+  double speed_mps = 0.0;
+  // Lane change in progress: lateral_m decays to 0 along a smooth profile.
+  double lane_change_elapsed_s = -1.0;  ///< < 0 when none
+  double lane_change_from_m = 0.0;      ///< lateral offset when it started
+  double hesitation_left_s = 0.0;       ///< hesitation left at a give-way line (s)
+  /// The conflict lane whose give-way line this driver has decided to cross
+  /// (it no longer yields there), -1 when none.
+  int committed_lane = -1;
+
+  int lane() const { return route[route_pos]; }
+};
+
+/// The robot as the traffic sees it at one instant.
+struct EgoView {
+  State state;
+  BoxSize size{4.5, 1.9};
+  bool present = true;
+};
+
+/// Options of the traffic step.
+struct TrafficOptions {
+  double lookahead_m = 120.0;   ///< how far ahead a driver looks for leaders/conflicts, > 0
+  double mobil_period_s = 1.0;  ///< how often a driver reconsiders its lane, > 0
+  double max_brake_mps2 = 9.0;  ///< physical braking limit, > 0
+  /// Direction (rad) of the priority road at intersections, either way along
+  /// it (0 or pi: an east-west priority road): vehicles whose give-way line
+  /// lies on a lane within 30° of it go before the others. NaN (the
+  /// default): no priority road, first come first served. The map does not
+  /// record it; a scenario chooses it.
+  double priority_axis_rad = std::numeric_limits<double>::quiet_NaN();
+  std::string Validate() const;
+};
+
+/// A point where two lanes' centrelines meet (see the file comment).
+struct ConflictPoint {
+  double s_m = 0.0;        ///< arc length on the lane that lists it
+  int other_lane = -1;     ///< the conflicting lane
+  double other_s_m = 0.0;  ///< arc length of the point on the other lane
+  bool merge = false;      ///< both lanes end here at a common successor
+};
+
+/// What a driver did in the last step (for tests, reports and debugging).
+struct DriverStatus {
+  static constexpr int kNone = -1;     ///< `leader`: no leader
+  static constexpr int kEgo = -2;      ///< `leader`: the robot
+  static constexpr int kVirtual = -3;  ///< `leader`: a give-way line or a lane end
+  double accel_mps2 = 0.0;             ///< the acceleration applied
+  int leader = kNone;                  ///< vehicle index, kEgo, kVirtual or kNone
+  double gap_m = 0.0;                  ///< gap to that leader (inf when none)
+  bool yielding = false;               ///< held at a give-way line this step
+  bool changed_lane = false;           ///< started a lane change this step
+};
+
+/// The route a driver takes from `lane`: the lane, then repeatedly the
+/// successor that runs on from the current lane's end (start within 1 m of
+/// it) whose direction at its end is closest to `heading_rad` for the first
+/// choice and to the current lane's end direction after that (ties to the
+/// first listed), until the route is at least `min_length_m` long, a lane has
+/// no such successor, or 256 lanes. Precondition: 0 <= lane < num_lanes().
+std::vector<int> RouteAlongSuccessors(const LaneNetwork& network, int lane, double heading_rad,
+                                      double min_length_m);
+
+/// The human vehicles of one scene and their rules. Deterministic: Step has
+/// no randomness (all randomness is in the DriverParams drawn beforehand).
+/// Copies are independent worlds (cheap: the precomputed road topology is
+/// shared, immutable).
+class TrafficWorld {
+ public:
+  /// `network` must outlive the world. Throws InvalidInput for invalid
+  /// options, a route that is empty, names a lane out of range, or is not a
+  /// successor chain, a route_pos out of range, a non-finite s_m, lateral_m,
+  /// speed, a negative speed, a size that is not > 0, or invalid params; the
+  /// message names the vehicle. A vehicle whose s_m lies past the end (before
+  /// the start) of its lane while its route goes on (came from) there is
+  /// moved onto the next (previous) lane of its route; stopped vehicles get
+  /// speed 0. Precomputes the conflict points of the map (O(segment pairs of
+  /// lanes whose boxes overlap)); 25-45 µs for a generated four-way intersection.
+  TrafficWorld(const LaneNetwork* network, std::vector<Vehicle> vehicles,
+               const TrafficOptions& options = {});
+
+  /// Advances every vehicle by dt_s (IDM, MOBIL, yielding), reacting to `ego`
+  /// (a leader when it is in a vehicle's path ahead; a priority user at
+  /// conflicts). `time_s` is the simulation time after the step (MOBIL
+  /// period phase). Vehicles past the end of their route keep going straight.
+  /// Throws InvalidInput unless dt_s is finite and > 0, time_s is finite
+  /// and, when the ego is present, its state is finite and its size > 0.
+  void Step(const EgoView& ego, double dt_s, double time_s);
+
+  const std::vector<Vehicle>& vehicles() const { return vehicles_; }
+  /// Direct access (a caller may teleport or re-parameterise vehicles; it
+  /// must keep routes valid successor chains).
+  std::vector<Vehicle>& mutable_vehicles() { return vehicles_; }
+  /// World pose of vehicle i (0 <= i < vehicles().size()): position on its
+  /// lane at (s, lateral), heading of the lane plus the lane-change yaw
+  /// atan2(dlateral/dt, max(v, 1 m/s)) bounded to ±0.35 rad, its speed.
+  State Pose(int i) const;
+  const LaneNetwork& network() const { return *network_; }
+  const TrafficOptions& options() const { return options_; }
+  /// What each vehicle did in the last Step (empty before the first).
+  const std::vector<DriverStatus>& status() const { return status_; }
+
+  /// The conflict points of `lane` (a lane index), by increasing s_m.
+  const std::vector<ConflictPoint>& conflicts(int lane) const;
+  /// Whether `lane` ends while a neighbour continues (see the file comment).
+  bool LaneEnds(int lane) const;
+
+  /// Builds a world from observed poses (for the IDM rollout predictor):
+  /// each vehicle placed on LaneOf(pose) (skipped, its index appended to
+  /// `unplaced` when not null, when on no lane), s and lateral_m from the
+  /// projection, a lateral offset > 0.3 m treated as a lane change in
+  /// progress back to the centre, route RouteAlongSuccessors(lane, heading,
+  /// lookahead_m + 200 m), speed max(0, pose speed), params as given. Vehicle
+  /// ids are the pose indices ("0", "1", ...), in order. Throws InvalidInput
+  /// when the three vectors differ in length, or as the constructor.
+  static TrafficWorld FromPoses(const LaneNetwork* network, const std::vector<State>& poses,
+                                const std::vector<BoxSize>& sizes,
+                                const std::vector<DriverParams>& params, std::vector<int>* unplaced,
+                                const TrafficOptions& options = {});
+
+  /// The precomputed, immutable facts about the map the rules use.
+  struct Topology;
+
+ private:
+  friend class TrafficStep;  // the rules of Step (world.cc)
+  struct Scratch;
+  /// Scratch buffers of Step, reused between steps; a copy starts empty.
+  struct ScratchHolder {
+    ScratchHolder();
+    ScratchHolder(const ScratchHolder&);
+    ScratchHolder& operator=(const ScratchHolder&);
+    ScratchHolder(ScratchHolder&&) noexcept;
+    ScratchHolder& operator=(ScratchHolder&&) noexcept;
+    ~ScratchHolder();
+    std::unique_ptr<Scratch> p;
+  };
+
+  const LaneNetwork* network_;
+  std::vector<Vehicle> vehicles_;
+  TrafficOptions options_;
+  std::shared_ptr<const Topology> topology_;
+  std::vector<DriverStatus> status_;
+  ScratchHolder scratch_;
+};
+
+}  // namespace hindsight
