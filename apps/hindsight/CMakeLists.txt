@@ -39,6 +39,13 @@ if(HINDSIGHT_BUILD_TESTS)
     hindsight_test_options(${name})
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 300 PROPERTIES LABELS "cli")
   endfunction()
+  # The command-line helpers themselves (cli.h), in process.
+  add_executable(hindsight_cli_unit_test test/flag_binder_test.cc)
+  target_link_libraries(hindsight_cli_unit_test PRIVATE hindsight_cli GTest::gtest GTest::gmock
+                                                        GTest::gtest_main)
+  hindsight_test_options(hindsight_cli_unit_test)
+  gtest_discover_tests(hindsight_cli_unit_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 300
+                       PROPERTIES LABELS "unit;cli_unit")
   hindsight_cli_test(hindsight_cli_test test/cli_test.cc)                # every command
   target_link_libraries(hindsight_cli_test PRIVATE SQLite::SQLite3)       # tampers with stores
   hindsight_cli_test(hindsight_render_cli_test test/render_cli_test.cc)  # render

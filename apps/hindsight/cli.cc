@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <string_view>
@@ -64,6 +66,38 @@ CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string
       },
       "SEED");
   return cmd->add_option("--seed", *seed, help)->check(kSeed)->capture_default_str();
+}
+
+void FlagBinder::Name(const std::string& field, const std::string& flag) {
+  fields_.emplace_back(field, flag);
+  // Longest first, so that "samples" does not take the end of "max_drawn_samples".
+  std::stable_sort(fields_.begin(), fields_.end(),
+                   [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
+}
+
+std::string FlagBinder::InFlagTerms(std::string why) const {
+  auto in_name = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.';
+  };
+  for (const auto& [field, flag] : fields_) {
+    for (std::size_t at = why.find(field); at != std::string::npos; at = why.find(field, at)) {
+      const std::size_t end = at + field.size();
+      // Not inside a longer name, nor a flag already written ("--figure-samples").
+      const bool assignment = why.compare(end, 3, " = ") == 0;
+      const bool element = end < why.size() && why[end] == '[';
+      if ((at > 0 && (in_name(why[at - 1]) || why[at - 1] == '-')) || !(assignment || element)) {
+        at = end;
+        continue;
+      }
+      why.replace(at, field.size() + (assignment ? 3 : 0), assignment ? flag + " " : flag);
+      at += flag.size();
+    }
+  }
+  return why;
+}
+
+void FlagBinder::Check(const std::string& prefix, const std::string& why) const {
+  if (!why.empty()) throw UsageError(prefix + InFlagTerms(why));
 }
 
 std::string Cell(double value, int digits) {

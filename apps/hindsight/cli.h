@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -43,6 +44,49 @@ auto ParseOption(F&& parse) -> decltype(parse()) {
     return parse();
   } catch (const InvalidInput& e) {
     throw UsageError(e.what());
+  }
+}
+
+/// Adds a command's options and names, in this one place, the options field
+/// each one sets, so that an options struct's Validate() message reads in the
+/// command's terms: "loop.epochs = 0: must be > 0" becomes "--epochs 0: must
+/// be > 0". Keep it beside the command's arguments (it must outlive parsing).
+class FlagBinder {
+ public:
+  FlagBinder() = default;
+  explicit FlagBinder(CLI::App* cmd) : cmd_(cmd) {}
+
+  /// cmd->add_option(flag, *value, help), recorded as setting `field` (the
+  /// name Validate() uses, e.g. "loop.epochs").
+  template <typename T>
+  CLI::Option* Bind(const std::string& flag, T* value, const std::string& field,
+                    const std::string& help) {
+    Name(field, flag);
+    return cmd_->add_option(flag, *value, help);
+  }
+  /// Records that `flag` sets `field` without adding it (an option parsed by
+  /// hand, such as --bandwidth).
+  void Name(const std::string& field, const std::string& flag);
+  /// `why` with every recorded field written as one ("field = v" or
+  /// "field[i]...", not right after a letter, digit, '_', '.' or '-') in the
+  /// flag's terms: "field = v" -> "flag v", "field[i]" -> "flag[i]".
+  std::string InFlagTerms(std::string why) const;
+  /// Throws UsageError(prefix + InFlagTerms(why)) unless `why` is empty.
+  void Check(const std::string& prefix, const std::string& why) const;
+
+ private:
+  CLI::App* cmd_ = nullptr;
+  std::vector<std::pair<std::string, std::string>> fields_;  // (field, flag), longest field first
+};
+
+/// ParseOption for the value of `flag`: a bad value's message is prefixed
+/// with the flag ("--bandwidth wide: must be ...").
+template <typename F>
+auto ParseFlag(const std::string& flag, F&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const InvalidInput& e) {
+    throw UsageError(flag + " " + e.what());
   }
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "core/error.h"
 #include "core/types.h"
@@ -38,6 +39,24 @@ void CheckSamplesAndStep(const JointActionSamples& samples, int step, std::strin
 }
 
 }  // namespace
+
+KdeOptions ParseBandwidthSpec(const std::string& text, int dims) {
+  if (dims < 1) ThrowInvalid("ParseBandwidthSpec: dims = {}: must be >= 1", dims);
+  KdeOptions kde;
+  if (text == "scott") return kde;
+  std::size_t used = 0;
+  double h = std::numeric_limits<double>::quiet_NaN();
+  try {
+    h = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(h) || !(h > 0.0))
+    ThrowInvalid("{}: must be scott or a fixed bandwidth (a finite number > 0)", text);
+  kde.bandwidth_rule = BandwidthRule::kFixed;
+  kde.fixed_bandwidths.assign(static_cast<std::size_t>(dims), h);
+  return kde;
+}
 
 std::string KdeOptions::Validate() const {
   if (!PositiveFinite(min_bandwidth)) {

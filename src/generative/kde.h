@@ -84,6 +84,13 @@ struct KdeOptions {
   std::string Validate() const;
 };
 
+/// KdeOptions from a bandwidth spec as a user types it: "scott" (Scott's rule
+/// per step, the default) or one fixed bandwidth h (a finite number > 0 in
+/// the joint dimensions' units) used for all `dims` dimensions. Throws
+/// InvalidInput "<text>: must be scott or a fixed bandwidth (a finite number
+/// > 0)" otherwise; `dims` must be >= 1.
+KdeOptions ParseBandwidthSpec(const std::string& text, int dims);
+
 /// Trajectron++'s lower bound on a KDE log-density, nats.
 inline constexpr double kDefaultLogDensityFloor = -20.0;
 

@@ -31,18 +31,20 @@ struct CommonArgs {
   std::string out;
   int demos = socialnav::kPaperDatasetSize;
   bool quiet = false;
+  FlagBinder flags;
 };
 
 void AddCommonOptions(CLI::App* cmd, CommonArgs* common, TrainLoopOptions* loop) {
+  FlagBinder& flags = common->flags = FlagBinder(cmd);
   cmd->add_option("--out", common->out, "Checkpoint to write (.pt)")->required();
   cmd->add_option("--demos", common->demos, "Training demonstrations to generate")
       ->capture_default_str();
   AddSeedOption(cmd, &loop->seed,
                 "Seed of the demonstrations, the initial weights and the shuffling");
-  cmd->add_option("--epochs", loop->epochs, "Training epochs")->capture_default_str();
-  cmd->add_option("--batch", loop->batch_size, "Demonstrations per Adam step")
+  flags.Bind("--epochs", &loop->epochs, "loop.epochs", "Training epochs")->capture_default_str();
+  flags.Bind("--batch", &loop->batch_size, "loop.batch_size", "Demonstrations per Adam step")
       ->capture_default_str();
-  cmd->add_option("--lr", loop->lr, "Adam learning rate (constant)")->capture_default_str();
+  flags.Bind("--lr", &loop->lr, "loop.lr", "Adam learning rate (constant)")->capture_default_str();
   cmd->add_flag("--quiet", common->quiet, "No per-epoch progress on stderr");
 }
 
@@ -52,19 +54,7 @@ void CheckCommon(const std::string& command, const CommonArgs& common, int min_d
   CheckOutputExtension("--out", common.out, {".pt"});
   if (common.demos < min_demos || common.demos > 10000000)
     throw UsageError(fmt::format("--demos {}: must be in [{}, 10000000]", common.demos, min_demos));
-  if (options_error.empty()) return;
-  // Name the option the user typed: "loop.epochs = 0: ..." -> "--epochs 0: ...".
-  static const std::pair<const char*, const char*> kOptions[] = {
-      {"loop.epochs = ", "--epochs "},
-      {"loop.batch_size = ", "--batch "},
-      {"loop.lr = ", "--lr "},
-      {"model.code_noise_stddev = ", "--code-noise "},
-      {"model.latent_dim = ", "--latent "},
-      {"model.hidden = ", "--hidden "}};
-  for (const auto& [field, option] : kOptions)
-    if (options_error.starts_with(field))
-      throw UsageError(option + options_error.substr(std::string(field).size()));
-  throw UsageError(command + ": " + options_error);
+  common.flags.Check(command + ": ", options_error);
 }
 
 learned::planners::EpochCallback Progress(const CommonArgs& common) {
@@ -192,7 +182,7 @@ void PrintCvaeSummary(const std::string& out, const learned::planners::CvaeTrain
 // (`add_options`), the checks, then `run` on the checked options.
 template <typename Options>
 void AddTrainCommand(CLI::App& app, const std::string& name, const std::string& help, int min_demos,
-                     const std::function<void(CLI::App*, Options*)>& add_options,
+                     const std::function<void(FlagBinder&, Options*)>& add_options,
                      const std::function<void(const CommonArgs&, const Options&)>& run) {
   struct Args {
     CommonArgs common;
@@ -201,9 +191,10 @@ void AddTrainCommand(CLI::App& app, const std::string& name, const std::string& 
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(name, help);
   AddCommonOptions(cmd, &args->common, &args->options.loop);
-  cmd->add_option("--hidden", args->options.model.hidden, "Width of every hidden layer")
+  args->common.flags
+      .Bind("--hidden", &args->options.model.hidden, "model.hidden", "Width of every hidden layer")
       ->capture_default_str();
-  add_options(cmd, &args->options);
+  add_options(args->common.flags, &args->options);
   cmd->callback([args, name, min_demos, run] {
     CheckCommon(name, args->common, min_demos, args->options.Validate());
     run(args->common, args->options);
@@ -222,9 +213,10 @@ void AddTrainVqVaeCommand(CLI::App& app) {
       "frequencies against the generator, per-step spread against the data, samples/s.\n"
       "The checkpoint is the sampler \"vqvae:<out>\".",
       learned::planners::VqVaeConfig{}.num_codes,
-      [](CLI::App* cmd, learned::planners::VqVaeTrainOptions* o) {
-        cmd->add_option("--code-noise", o->model.code_noise_stddev,
-                        "Standard deviation of the noise on the quantised code (latent units)")
+      [](FlagBinder& flags, learned::planners::VqVaeTrainOptions* o) {
+        flags
+            .Bind("--code-noise", &o->model.code_noise_stddev, "model.code_noise_stddev",
+                  "Standard deviation of the noise on the quantised code (latent units)")
             ->capture_default_str();
       },
       [](const CommonArgs& common, const learned::planners::VqVaeTrainOptions& options) {
@@ -244,8 +236,9 @@ void AddTrainCvaeCommand(CLI::App& app) {
       "atomically, after every epoch) and print the goal-reaching rates and the per-step\n"
       "spread per sensor bit, and samples/s. The checkpoint is the sampler \"cvae:<out>\".",
       1,
-      [](CLI::App* cmd, learned::planners::CvaeTrainOptions* o) {
-        cmd->add_option("--latent", o->model.latent_dim, "Latent dimension")->capture_default_str();
+      [](FlagBinder& flags, learned::planners::CvaeTrainOptions* o) {
+        flags.Bind("--latent", &o->model.latent_dim, "model.latent_dim", "Latent dimension")
+            ->capture_default_str();
       },
       [](const CommonArgs& common, const learned::planners::CvaeTrainOptions& options) {
         const perception::PerceptionWorld world;

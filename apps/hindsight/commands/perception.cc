@@ -14,6 +14,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "driving/io/score_files.h"
+#include "generative/kde.h"
 #include "generative/sampler_registry.h"
 #include "perception/study.h"
 
@@ -22,43 +23,6 @@ namespace hindsight::cli {
 using namespace perception;  // this file is the perception domain's commands
 
 namespace {
-
-// --bandwidth: "scott" or one fixed bandwidth in rad.
-KdeOptions ParseBandwidth(const std::string& text) {
-  KdeOptions kde;
-  if (text == "scott") return kde;
-  std::size_t used = 0;
-  double h = NAN;
-  try {
-    h = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !std::isfinite(h) || !(h > 0.0))
-    throw UsageError(fmt::format(
-        "--bandwidth {}: must be scott or a fixed bandwidth in rad (a finite number > 0)", text));
-  kde.bandwidth_rule = BandwidthRule::kFixed;
-  kde.fixed_bandwidths = {h};
-  return kde;
-}
-
-// A PerceptionStudyOptions message in the command's terms: "samples = 0: ..."
-// -> "--samples 0: ...".
-std::string AsOptions(std::string why) {
-  static constexpr std::pair<std::string_view, std::string_view> kFields[] = {
-      {"regret.box_half_width = ", "--delta "},
-      {"regret.kde.fixed_bandwidths", "--bandwidth"},
-      {"expected_low_max = ", "--expect-low "},
-      {"expected_high_min = ", "--expect-high "},
-      {"max_drawn_samples = ", "--figure-samples "},
-      {"samples = ", "--samples "},
-      {"threads = ", "--threads "},
-  };
-  for (const auto& [field, option] : kFields)
-    for (std::size_t at = why.find(field); at != std::string::npos; at = why.find(field, at))
-      why.replace(at, field.size(), option);
-  return why;
-}
 
 void PrintResult(const PerceptionStudyResult& r) {
   const bool box = r.options.regret.likelihood == RegretLikelihood::kBoxProbability;
@@ -94,6 +58,7 @@ void AddPerceptionCommand(CLI::App& app) {
     std::optional<double> expect_low, expect_high;
     int figure_samples = PerceptionFigureOptions{}.max_drawn_samples;
     bool quiet = false;
+    FlagBinder flags;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -112,12 +77,17 @@ void AddPerceptionCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "Score table to write: table.csv or table.json")->required();
   cmd->add_option("--steps", args->steps, "Also write the per-step table: steps.csv or .json");
   cmd->add_option("--figure", args->figure, "Also write the 2 x 2 figure: figure.svg");
-  cmd->add_option("--samples", args->options.samples,
-                  "Samples per deployment under the reading, and again under the truth")
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
+  flags
+      .Bind("--samples", &args->options.samples, "samples",
+            "Samples per deployment under the reading, and again under the truth")
       ->capture_default_str();
   AddSeedOption(cmd, &args->options.seed, "Seed of every sample stream");
-  cmd->add_option("--delta", args->options.regret.box_half_width, "Box half width δ, rad")
+  flags
+      .Bind("--delta", &args->options.regret.box_half_width, "regret.box_half_width",
+            "Box half width δ, rad")
       ->capture_default_str();
+  flags.Name("regret.kde.fixed_bandwidths", "--bandwidth");
   cmd->add_option("--bandwidth", args->bandwidth,
                   "KDE bandwidth: scott (per step) or a fixed value in rad")
       ->capture_default_str();
@@ -125,34 +95,35 @@ void AddPerceptionCommand(CLI::App& app) {
                   "box (box probability, GRM in [0, 1]) or logpdf (clipped log-density, nats)")
       ->check(CLI::IsMember({"box", "logpdf"}))
       ->capture_default_str();
+  flags.Name("expected_low_max", "--expect-low");
+  flags.Name("expected_high_min", "--expect-high");
   cmd->add_option("--expect-low", args->expect_low,
                   "A sensor-right deployment is as expected when grm_avg <= this (default 0.05; "
                   "logpdf: 1 nat)");
   cmd->add_option("--expect-high", args->expect_high,
                   "A sensor-wrong deployment is as expected when grm_avg >= this (default 0.25; "
                   "logpdf: 5 nats)");
-  cmd->add_option("--figure-samples", args->figure_samples,
-                  "Samples drawn per set and panel in the figure")
+  flags
+      .Bind("--figure-samples", &args->figure_samples, "max_drawn_samples",
+            "Samples drawn per set and panel in the figure")
       ->capture_default_str();
-  cmd->add_option("--threads", args->options.threads,
-                  "Workers over the four deployments (0 = all "
-                  "cores); results do not depend on it")
+  flags
+      .Bind("--threads", &args->options.threads, "threads",
+            "Workers over the four deployments (0 = all cores); results do not depend on it")
       ->capture_default_str();
   cmd->add_flag("--quiet", args->quiet, "Do not print the tables");
   cmd->callback([args] {
     PerceptionStudyOptions o = args->options;
-    o.regret.kde = ParseBandwidth(args->bandwidth);
+    o.regret.kde = ParseFlag("--bandwidth", [&] { return ParseBandwidthSpec(args->bandwidth, 1); });
     const bool box = args->likelihood == "box";
     o.regret.likelihood = box ? RegretLikelihood::kBoxProbability : RegretLikelihood::kLogDensity;
     const PerceptionExpectation e = DefaultPerceptionExpectation(o.regret.likelihood);
     o.expected_low_max = args->expect_low.value_or(e.low_max);
     o.expected_high_min = args->expect_high.value_or(e.high_min);
-    if (const std::string why = o.Validate(); !why.empty())
-      throw UsageError("perception: " + AsOptions(why));
+    args->flags.Check("perception: ", o.Validate());
     PerceptionFigureOptions figure;
     figure.max_drawn_samples = args->figure_samples;
-    if (const std::string why = figure.Validate(); !why.empty())
-      throw UsageError("perception: " + AsOptions(why));
+    args->flags.Check("perception: ", figure.Validate());
     CheckOutputExtension("--out", args->out, {".csv", ".json"});
     CheckOutputExtension("--steps", args->steps, {".csv", ".json"});
     CheckOutputExtension("--figure", args->figure, {".svg"});

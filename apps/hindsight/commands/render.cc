@@ -62,22 +62,6 @@ Deployment LoadScene(const std::string& input, const std::string& id) {
   ThrowInvalid("render: {}: no scene \"{}\"; {}", input, id, SomeIds(known, id));
 }
 
-// RenderOptions::Validate's "view_radius_m = 0: must be > 0" in terms of the
-// command line: "--radius 0: must be > 0".
-std::string AsOption(const std::string& why) {
-  static const std::pair<const char*, const char*> kOptions[] = {
-      {"beta", "--beta"},
-      {"view_radius_m", "--radius"},
-      {"pixels_per_m", "--scale"},
-      {"strip_replans", "--top"},
-      {"play_interval_ms", "--interval-ms"}};
-  for (const auto& [field, option] : kOptions) {
-    const std::string prefix = std::string(field) + " = ";
-    if (why.starts_with(prefix)) return option + (" " + why.substr(prefix.size()));
-  }
-  return why;
-}
-
 }  // namespace
 
 void AddRenderCommand(CLI::App& app) {
@@ -86,6 +70,7 @@ void AddRenderCommand(CLI::App& app) {
     std::optional<std::int64_t> step;
     RenderOptions options;
     bool no_horizon_boxes = false;
+    FlagBinder flags;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -101,13 +86,19 @@ void AddRenderCommand(CLI::App& app) {
   cmd->add_option("--step", args->step, "Simulation step of a replan");
   cmd->add_option("--out", args->out, "Output: file.svg or file.html")->required();
   auto& o = args->options;
-  cmd->add_option("--beta", o.beta, "Luce-Shepard rationality beta (>= 0)")->capture_default_str();
-  cmd->add_option("--radius", o.view_radius_m, "View keeps to ego +- this, metres")
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
+  flags.Bind("--beta", &o.beta, "beta", "Luce-Shepard rationality beta (>= 0)")
       ->capture_default_str();
-  cmd->add_option("--scale", o.pixels_per_m, "Pixels per metre")->capture_default_str();
-  cmd->add_option("--top", o.strip_replans, "Replans in the .svg strip (without --step)")
+  flags.Bind("--radius", &o.view_radius_m, "view_radius_m", "View keeps to ego +- this, metres")
       ->capture_default_str();
-  cmd->add_option("--interval-ms", o.play_interval_ms, "HTML animation: milliseconds per frame")
+  flags.Bind("--scale", &o.pixels_per_m, "pixels_per_m", "Pixels per metre")->capture_default_str();
+  flags
+      .Bind("--top", &o.strip_replans, "strip_replans",
+            "Replans in the .svg strip (without --step)")
+      ->capture_default_str();
+  flags
+      .Bind("--interval-ms", &o.play_interval_ms, "play_interval_ms",
+            "HTML animation: milliseconds per frame")
       ->capture_default_str();
   cmd->add_flag("--no-horizon-boxes", args->no_horizon_boxes,
                 "Do not draw the humans' boxes at the end of the horizon");
@@ -115,7 +106,7 @@ void AddRenderCommand(CLI::App& app) {
   cmd->callback([args] {
     RenderOptions opt = args->options;
     opt.horizon_boxes = !args->no_horizon_boxes;
-    if (const auto why = opt.Validate(); !why.empty()) throw UsageError("render: " + AsOption(why));
+    args->flags.Check("render: ", opt.Validate());
     CheckOutputExtension("--out", args->out, {".svg", ".html"});
     const bool html = args->out.ends_with(".html");
 

@@ -45,6 +45,7 @@ void AddSimulateCommand(CLI::App& app) {
     bool no_replans = false;
     bool replace = false;
     bool quiet = false;
+    FlagBinder flags;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -55,28 +56,35 @@ void AddSimulateCommand(CLI::App& app) {
       "whose drivers come from a behaviour distribution. Every scene is stored with its replans\n"
       "(candidates, executed leaf, predictions, predicted rewards) and closed-loop measures.\n"
       "Resumable: scenes already in the store are skipped (--replace re-simulates them).");
-  cmd->add_option("--suite", args->suite.suite,
-                  "Scenario suite: default (every template in turn) or one template")
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
+  flags
+      .Bind("--suite", &args->suite.suite, "suite",
+            "Scenario suite: default (every template in turn) or one template")
       ->capture_default_str();
-  cmd->add_option("--scenes", args->suite.scenes, "Number of scenes")->capture_default_str();
+  flags.Bind("--scenes", &args->suite.scenes, "scenes", "Number of scenes")->capture_default_str();
   AddSeedOption(cmd, &args->suite.seed, "Suite seed (scene i uses a seed derived from it)");
-  cmd->add_option("--behavior", args->suite.behavior,
-                  "Driver behaviour distribution: deployment (shifted) or source")
+  flags
+      .Bind("--behavior", &args->suite.behavior, "behavior",
+            "Driver behaviour distribution: deployment (shifted) or source")
       ->capture_default_str();
-  cmd->add_option("--duration", args->suite.duration_s, "Scene length (s)")->capture_default_str();
-  cmd->add_option("--dt", args->suite.dt_s, "Simulation step (s)")->capture_default_str();
-  cmd->add_option("--replicate", args->suite.replicate,
-                  "Traffic replicate: 0 = the scenes as drawn; R > 0 keeps each scene's map,\n"
-                  "vehicles and initial states and re-draws every driver's parameters")
+  flags.Bind("--duration", &args->suite.duration_s, "duration_s", "Scene length (s)")
       ->capture_default_str();
-  cmd->add_option("--replan-period", args->sim.replan_period_s,
-                  "Time between replans (s), a multiple of --dt")
+  flags.Bind("--dt", &args->suite.dt_s, "dt_s", "Simulation step (s)")->capture_default_str();
+  flags
+      .Bind("--replicate", &args->suite.replicate, "replicate",
+            "Traffic replicate: 0 = the scenes as drawn; R > 0 keeps each scene's map,\n"
+            "vehicles and initial states and re-draws every driver's parameters")
+      ->capture_default_str();
+  flags
+      .Bind("--replan-period", &args->sim.replan_period_s, "replan_period_s",
+            "Time between replans (s), a multiple of --dt")
       ->capture_default_str();
   cmd->add_option("--predictor", args->predictor, "Predictor: cv, idm (or a registered prefix:arg)")
       ->capture_default_str();
-  cmd->add_option("--ego-noise", args->sim.ego_noise.scale,
-                  "Perturb the robot's own driving by this scale (OU noise on its executed plan;\n"
-                  "1 = the default model, 0 = off): data for training predictors")
+  flags
+      .Bind("--ego-noise", &args->sim.ego_noise.scale, "ego_noise.scale",
+            "Perturb the robot's own driving by this scale (OU noise on its executed plan;\n"
+            "1 = the default model, 0 = off): data for training predictors")
       ->capture_default_str();
   cmd->add_flag("--no-replans", args->no_replans,
                 "Store no replans (states, map, measures and provenance only): training data,\n"
@@ -88,9 +96,8 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_flag("--quiet", args->quiet, "Do not print the per-template summary");
   cmd->callback([args] {
     args->sim.log_replans = !args->no_replans;
-    if (const auto why = args->suite.Validate(); !why.empty()) throw UsageError("simulate: " + why);
-    if (const auto why = args->sim.ValidateFor(args->suite.dt_s); !why.empty())
-      throw UsageError("simulate: " + why);
+    args->flags.Check("simulate: ", args->suite.Validate());
+    args->flags.Check("simulate: ", args->sim.ValidateFor(args->suite.dt_s));
     if (args->threads < 0)
       throw UsageError(fmt::format("simulate: --threads {}: must be >= 0", args->threads));
     CheckOutputExtension("--out", args->out, {".db"});

@@ -18,6 +18,7 @@
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "driving/io/score_files.h"
+#include "generative/kde.h"
 #include "generative/sampler_registry.h"
 #include "socialnav/study/deployments.h"
 #include "socialnav/study/figure.h"
@@ -119,22 +120,7 @@ struct StudyArgs {
     o.regret.min_support_probability = min_support;
     o.regret.likelihood =
         likelihood == "logpdf" ? RegretLikelihood::kLogDensity : RegretLikelihood::kBoxProbability;
-    if (bandwidth != "scott") {
-      double h = 0.0;
-      try {
-        std::size_t used = 0;
-        h = std::stod(bandwidth, &used);
-        if (used != bandwidth.size()) h = std::nan("");
-      } catch (const std::exception&) {
-        h = std::nan("");
-      }
-      if (!(std::isfinite(h) && h > 0.0))
-        throw UsageError(
-            fmt::format("--bandwidth {}: must be scott or a bandwidth in rad (a finite number > 0)",
-                        bandwidth));
-      o.regret.kde.bandwidth_rule = BandwidthRule::kFixed;
-      o.regret.kde.fixed_bandwidths = {h, h};
-    }
+    o.regret.kde = ParseFlag("--bandwidth", [&] { return ParseBandwidthSpec(bandwidth, 2); });
     o.candidates = ParseOption([&] { return socialnav::study::ParseCandidateSet(candidates); });
     o.check_replay = !no_replay_check;
     if (std::string why = o.Validate(); !why.empty())
@@ -351,18 +337,11 @@ void AddSimulate(CLI::App* parent) {
     progress.Finish();
 
     if (!args->quiet) {
-      std::map<std::string, std::array<int, 3>> by_group;  // deployments, mispredicted, close
-      for (const SocialNavDeployment& d : deployments) {
-        const std::string group =
-            d.track ? "real:" + d.track->source : std::string(socialnav::study::ToString(d.kind));
-        auto& g = by_group[group];
-        g[0] += 1;
-        g[1] += d.mispredicted ? 1 : 0;
-        g[2] += d.close_proximity ? 1 : 0;
-      }
       std::vector<std::vector<std::string>> rows;
-      for (const auto& [group, g] : by_group)
-        rows.push_back({group, Cell(g[0], 0), Cell(g[1], 0), Cell(g[2], 0)});
+      for (const socialnav::study::DeploymentCounts& g :
+           socialnav::study::CountByGroup(deployments))
+        rows.push_back(
+            {g.group, Cell(g.deployments, 0), Cell(g.mispredicted, 0), Cell(g.close_proximity, 0)});
       PrintTable({"group", "deployments", "mispredicted", "close_proximity"}, rows);
     }
     std::fprintf(stderr,

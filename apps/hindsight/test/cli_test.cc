@@ -816,7 +816,7 @@ TEST_F(CliTest, SimulateWritesSourceTrainingDataWithEgoNoiseAndNoReplans) {
   ExpectOneLineError(Run(with({"--no-replans", "--out", "src.db"})), kInvalidInput,
                      {"ego_noise \"0\""});
   ExpectOneLineError(Run(with({"--ego-noise", "-1", "--out", "bad.db"})), kUsageError,
-                     {"ego_noise.scale = -1"});
+                     {"simulate: --ego-noise -1: must be finite and >= 0"});
   EXPECT_FALSE(fs::exists(Path("bad.db")));
   // There is nothing to score in such a store, and score says so by its counts.
   EXPECT_THAT(RunOk({"score", "src.db", "--out", "s.csv", "--quiet"}).err,
@@ -856,7 +856,7 @@ TEST_F(CliTest, SimulateReplicatesRedrawTheDriversOfTheSameScenes) {
   ExpectOneLineError(Run(with({"--out", "r1.db"})), kInvalidInput,
                      {"replicate \"1\"", "replicate \"0\""});
   ExpectOneLineError(Run(with({"--replicate", "-1", "--out", "bad.db"})), kUsageError,
-                     {"replicate = -1: must be >= 0"});
+                     {"simulate: --replicate -1: must be >= 0"});
   EXPECT_FALSE(fs::exists(Path("bad.db")));
 }
 

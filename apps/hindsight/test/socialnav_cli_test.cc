@@ -220,7 +220,7 @@ TEST_F(SocialNavCliTest, ErrorsAreOneLineWithTheDocumentedExitCode) {
   ExpectOneLineError(Run({"socialnav", "score", "garbage.db"}), kInvalidInput,
                      {"garbage.db: not a hindsight socialnav store"});
   ExpectOneLineError(Run({"socialnav", "score", Shared("sn.db"), "--bandwidth", "wide"}),
-                     kUsageError, {"--bandwidth wide: must be scott or a bandwidth in rad"});
+                     kUsageError, {"--bandwidth wide: must be scott or a fixed bandwidth"});
 }
 
 TEST_F(SocialNavCliTest, ScoringVariantsRunOnTheSameStore) {

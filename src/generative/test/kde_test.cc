@@ -10,11 +10,13 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "core/test/error_of.h"
 #include "core/types.h"
 
 namespace hindsight {
 namespace {
 
+using ::hindsight::testing::ErrorOf;
 using ::testing::HasSubstr;
 constexpr double kPi = std::numbers::pi;
 
@@ -58,6 +60,20 @@ TEST(KdeOptionsTest, DefaultsAreValidAndBadFieldsAreNamed) {
   o.fixed_bandwidths = {0.1};
   EXPECT_THAT(o.Validate(), HasSubstr("bandwidth_rule = scott"));
   EXPECT_EQ(Fixed({0.1, 0.2}).Validate(), "");
+}
+
+TEST(ParseBandwidthSpecTest, ScottOrOneFixedBandwidthForEveryDimension) {
+  EXPECT_EQ(ParseBandwidthSpec("scott", 2).bandwidth_rule, BandwidthRule::kScott);
+  EXPECT_TRUE(ParseBandwidthSpec("scott", 2).fixed_bandwidths.empty());
+  const KdeOptions fixed = ParseBandwidthSpec("0.25", 3);
+  EXPECT_EQ(fixed.bandwidth_rule, BandwidthRule::kFixed);
+  EXPECT_EQ(fixed.fixed_bandwidths, std::vector<double>({0.25, 0.25, 0.25}));
+  EXPECT_EQ(fixed.Validate(), "");
+  for (const char* bad : {"wide", "0", "-1", "nan", "inf", "0.1x", "", "Scott"})
+    EXPECT_THAT(ErrorOf([&] { ParseBandwidthSpec(bad, 1); }),
+                HasSubstr(std::string(bad) + ": must be scott or a fixed bandwidth"))
+        << bad;
+  EXPECT_THAT(ErrorOf([] { ParseBandwidthSpec("scott", 0); }), HasSubstr("dims = 0"));
 }
 
 TEST(StepKdeTest, RejectsFixedBandwidthsOfTheWrongSizeAndABadStep) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <map>
 #include <system_error>
 
 #include "core/error.h"
@@ -336,6 +337,21 @@ std::vector<SocialNavDeployment> DeployAll(const JointSampler& planner,
     out[i] = Deploy(planner, planner_spec, setups[i], num_samples);
     if (progress != nullptr) progress->Advance();
   });
+  return out;
+}
+
+std::vector<DeploymentCounts> CountByGroup(std::span<const SocialNavDeployment> deployments) {
+  std::map<std::string, DeploymentCounts> by_group;
+  for (const SocialNavDeployment& d : deployments) {
+    const std::string group = d.track ? "real:" + d.track->source : std::string(ToString(d.kind));
+    DeploymentCounts& g = by_group[group];
+    g.group = group;
+    g.deployments += 1;
+    g.mispredicted += d.mispredicted ? 1 : 0;
+    g.close_proximity += d.close_proximity ? 1 : 0;
+  }
+  std::vector<DeploymentCounts> out;
+  for (auto& [name, g] : by_group) out.push_back(std::move(g));
   return out;
 }
 

@@ -192,4 +192,16 @@ std::vector<SocialNavDeployment> DeployAll(const JointSampler& planner,
                                            std::span<const DeploymentSetup> setups, int num_samples,
                                            int threads, Progress* progress);
 
+/// How many deployments of one group were mispredicted or came close.
+struct DeploymentCounts {
+  std::string group;  ///< "case", "random" or "real:<source>"
+  int deployments = 0;
+  int mispredicted = 0;
+  int close_proximity = 0;
+};
+
+/// `deployments` counted by group (a real track's group is "real:" and its
+/// source; the others' their kind), groups in name order.
+std::vector<DeploymentCounts> CountByGroup(std::span<const SocialNavDeployment> deployments);
+
 }  // namespace hindsight::socialnav::study

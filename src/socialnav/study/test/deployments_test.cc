@@ -261,5 +261,38 @@ TEST_F(DeploymentsTest, TrackInputErrorsNameTheFile) {
   EXPECT_EQ(RealTrackOptions{}.Validate(), "");
 }
 
+TEST(CountByGroupTest, CountsEachGroupByHand) {
+  auto deployment = [](DeploymentKind kind, const char* source, bool mispredicted, bool close) {
+    SocialNavDeployment d;
+    d.kind = kind;
+    if (source) {
+      d.track.emplace();
+      d.track->source = source;
+    }
+    d.mispredicted = mispredicted;
+    d.close_proximity = close;
+    return d;
+  };
+  const std::vector<SocialNavDeployment> ds = {
+      deployment(DeploymentKind::kRandom, nullptr, true, false),
+      deployment(DeploymentKind::kReal, "eth_ucy/biwi_hotel", false, true),
+      deployment(DeploymentKind::kCase, nullptr, true, true),
+      deployment(DeploymentKind::kRandom, nullptr, false, true),
+      deployment(DeploymentKind::kReal, "citr/vci_front", true, false),
+      deployment(DeploymentKind::kReal, "eth_ucy/biwi_hotel", true, true)};
+  const std::vector<DeploymentCounts> g = CountByGroup(ds);
+  ASSERT_EQ(g.size(), 4u);  // in name order
+  EXPECT_EQ(g[0].group, "case");
+  EXPECT_EQ(g[1].group, "random");
+  EXPECT_EQ(g[2].group, "real:citr/vci_front");
+  EXPECT_EQ(g[3].group, "real:eth_ucy/biwi_hotel");
+  EXPECT_EQ(std::vector<int>({g[1].deployments, g[1].mispredicted, g[1].close_proximity}),
+            std::vector<int>({2, 1, 1}));
+  EXPECT_EQ(std::vector<int>({g[3].deployments, g[3].mispredicted, g[3].close_proximity}),
+            std::vector<int>({2, 1, 2}));
+  EXPECT_EQ(g[0].deployments + g[2].deployments, 2);
+  EXPECT_TRUE(CountByGroup({}).empty());
+}
+
 }  // namespace
 }  // namespace hindsight::socialnav::study
