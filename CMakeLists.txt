@@ -65,9 +65,9 @@ include(cmake/HindsightModule.cmake)
 # torch-free sides load it with dlopen.
 set(modules
   core geometry metrics generative tracks report                      # foundations
-  driving/map driving/dynamics driving/log driving/reward driving/traffic
-  driving/prediction driving/planning driving/scenarios driving/sim driving/scoring
-  driving/io driving/example driving/report                           # the driving domain
+  driving/map driving/dynamics driving/log driving/reward driving/io driving/scoring
+  driving/traffic driving/prediction driving/planning driving/scenarios driving/sim
+  driving/example driving/report                                      # the driving domain
   socialnav/world perception socialnav/study                          # the reward-free domains
   learned/predictor learned/planners learned/torch                    # learned models
   casestudy distributed)                                              # across domains
@@ -77,6 +77,16 @@ endif()
 foreach(module ${modules})
   add_subdirectory(src/${module})
 endforeach()
+# The module map (docs/architecture.md): every include goes to a module listed
+# before its own (or, from a test, to one of its TEST_DEPS).
+if(HINDSIGHT_BUILD_TESTS)
+  find_program(HINDSIGHT_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(HINDSIGHT_PYTHON3)
+    add_test(NAME ModuleMap.IncludesGoOneWay
+             COMMAND ${HINDSIGHT_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/module_map.py --check)
+    set_tests_properties(ModuleMap.IncludesGoOneWay PROPERTIES LABELS "unit")
+  endif()
+endif()
 if(HINDSIGHT_BUILD_CLI)
   add_subdirectory(apps/hindsight)
 endif()

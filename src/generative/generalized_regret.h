@@ -1,36 +1,15 @@
-// Generalized regret of a generative (reward-free) planner (docs/method.md §1, §3;
-// "Not All Errors Are Made Equal", CoRL 2024): the planner's own likelihood of
-// the robot's action given what the human really did, from S joint samples
-// of the planner through the per-step KDE of generative/kde.h:
-//
-//     P_k,t    = P(a^R_k,t | â^H_t, ctx)   candidate k's robot action at step t
-//     P_exec,t = P(â^R_t   | â^H_t, ctx)   the executed robot action at step t
-//     GRM_t    = max(max_k P_k,t, P_exec,t) − P_exec,t
-//     scene    = mean_t GRM_t (AvgReg, the paper's default), max_t GRM_t (WstReg)
-//
-// P is the Bayes conditional of box probabilities ±δ (the paper's reading,
-// GRM_t ∈ [0, 1]) or, as the alternative, the conditional log-density clipped
-// below at a floor (GRM_t in nats, >= 0).
-//
-// The executed action counts as one of the candidates: the maximum runs over
-// the prespecified set and the executed action, so GRM_t >= 0 always and
-// GRM_t = 0 exactly when the executed action is (one of) the most likely. The
-// maximum is per step: the best candidate may differ between steps.
-//
-// The candidate set. A prespecified, documented set of M robot action
-// trajectories [T, D_R], the same for every scene of a study, e.g.
-//   - the planner's own samples (RobotTrajectories(samples): what the planner
-//     itself proposes in that context; M = S),
-//   - the planner's modes (e.g. one decoded trajectory per VQ-VAE code),
-//   - a grid of actions (ConstantActionGrid: e.g. turn rates {−1, −0.5, 0,
-//     0.5, 1} rad/s held over the horizon; per-step max makes it a grid of
-//     per-step actions),
-//   - the perception case (docs/method.md §3): the samples drawn under the true
-//     condition, the executed trajectory being the mean of the samples drawn
-//     under the sensor's reading (MeanRobotTrajectory).
-// A grid covers the action space evenly; the planner's samples concentrate
-// where the planner puts its mass. With boxes ±δ, candidates closer than 2δ
-// overlap: the max is then over near-duplicates, which is harmless.
+// Generalized regret of a generative (reward-free) planner ("Not All Errors Are Made
+// Equal", CoRL 2024): the planner's own likelihood of the robot's action given what
+// the human really did, from S joint samples of the planner through the per-step KDE
+// of generative/kde.h, P_k,t = P(a^R_k,t | â^H_t, ctx) for candidate k at step t and
+// P_exec,t = P(â^R_t | â^H_t, ctx) for the executed action:
+//     GRM_t = max(max_k P_k,t, P_exec,t) − P_exec,t   (the executed action counts)
+//     scene = mean_t GRM_t (AvgReg, the paper's default), max_t GRM_t (WstReg)
+// P is the Bayes conditional of box probabilities ±δ (GRM_t ∈ [0, 1]) or the
+// conditional log-density clipped below at a floor (GRM_t in nats, >= 0).
+// Candidates: a prespecified set of M robot trajectories [T, D_R], the same for every
+// scene of a study. Reference (definitions, candidate sets): docs/method.md §1,
+// "Generalized regret (GRM)".
 #pragma once
 
 #include <string>

@@ -1,49 +1,14 @@
 // Per-timestep Gaussian product-kernel density estimates over the joint
-// (robot, human) action of a generative planner's samples (docs/method.md §1, §3;
-// "Not All Errors Are Made Equal", CoRL 2024, Sec. 4.2), and the likelihoods
-// generalized regret needs from them: the exact probability of a box ±δ, the
-// Bayes conditional P(a^R | â^H) and the (clipped) log-density.
+// (robot, human) action of a generative planner's samples ("Not All Errors Are Made
+// Equal", CoRL 2024, Sec. 4.2), and the likelihoods generalized regret needs from
+// them: the exact probability of a box ±δ, the Bayes conditional P(a^R | â^H) and
+// the (clipped) log-density.
 //
-// The estimate at step t from S samples x_s ∈ R^D (D = D_R + D_H):
-//     p_t(q) = (1/S) Σ_s Π_d (1/h_d) φ(w_d(q_d − x_sd) / h_d)
-// φ the standard normal density, h_d the bandwidth of dimension d, and
-// w_d(u) = u for linear dimensions, WrapAngle(u) ∈ (−π, π] for angular ones.
-//
-// Angles. For an angular dimension the kernel is the Gaussian of the wrapped
-// difference: the wrapped normal Σ_k φ((u + 2πk)/h)/h truncated to its
-// nearest image. That is the wrapped-difference approximation of a wrapped
-// normal; its mass error is below 2Φ(−(π − δ)/h), i.e. exact to double
-// precision when h ≪ π (h <= 0.4 rad with δ = 0.1 keeps it below 3e-14). A sample at
-// +π − 0.01 and a query at −π + 0.01 are 0.02 apart.
-//
-// Boxes. With a product of Gaussian kernels the probability of the box
-// B(q, δ) = Π_d [q_d − δ_d, q_d + δ_d] is exact, no Monte Carlo:
-//     P(a ∈ B(q, δ)) = (1/S) Σ_s Π_d [Φ((w_d(q_d − x_sd) + δ_d)/h_d)
-//                                      − Φ((w_d(q_d − x_sd) − δ_d)/h_d)]
-// with Φ from std::erfc on the side of the tail (no 1 − 1 cancellation), so
-// factors as small as 1e-300 keep their relative precision.
-//
-// Bayes (docs/method.md §1). Write the query as (a^R, â^H) and the box factors of
-// sample s as r_s(a^R) = Π_{d robot} [...] and g_s(â^H) = Π_{d human} [...].
-// Integrating the joint box probability over all robot actions replaces every
-// robot factor by 1 (each kernel integrates to one), so
-//     P(a^R | â^H) = P(B(a^R) × B(â^H)) / P(B(â^H))
-//                  = Σ_s r_s(a^R) g_s(â^H) / Σ_s g_s(â^H)
-// which is exactly the box-integrated Bayes formula
-//     P(a^R | â^H, ·) = P(a^R, â^H | ·) / ∫ P(ā^R, â^H | ·) dā^R
-// of docs/method.md §1 (both joint terms integrated over the same human box): a
-// weighted KDE over the robot action with weights g_s. Summed over robot
-// boxes that tile the robot action space it is one (up to the kernels' tails
-// outside the tiled region). When the denominator underflows to 0 — the
-// observed human action lies many bandwidths from every sample, outside the
-// planner's support — the conditional is defined as 0 and flagged
-// (HumanConditional::OutOfSupport).
-//
-// Log-density (Trajectron++ style). log p_t(q) by log-sum-exp over the
-// samples, exact for any distance (it never underflows); the conditional
-// log p(a^R | â^H) = log p(a^R, â^H) − log p(â^H); clipped below at a floor
-// (−20 nats by default, Trajectron++'s `log_pdf_lower_bound`) where a score
-// needs bounded values.
+// Units: every dimension in its own (rad for a heading); robot dimensions first,
+// D = D_R + D_H. Angular dimensions use the wrapped difference, in (−π, π].
+// Reference (the estimate, the angle approximation and its error bound, the exact box
+// and Bayes formulas, out of support, the log-density floor): docs/method.md §1,
+// "The kernel density estimate and the box integrals".
 #pragma once
 
 #include <span>

@@ -3,34 +3,13 @@
 // bit, deployed under the four conditions obstacle present/absent × sensor
 // right/wrong, scored by generalized regret from its own samples.
 //
-// Per condition c (perception::AllPerceptionConditions order), from the seed:
-//   1. S samples under the sensor's reading, context {"sensor_bit":
-//      c.SensorReading()}, from Rng(DeriveSeed(seed, 2i)) (i the condition's
-//      index); the executed trajectory â^R is their per-step circular mean
-//      (MeanRobotTrajectory): what the robot drove.
-//   2. S samples under the truth, {"sensor_bit": c.TrueReading()}, from
-//      Rng(DeriveSeed(seed, 2i + 1)): the planner's likelihood in hindsight
-//      P(a^R | truth), a per-timestep KDE (Scott bandwidths by default), and the
-//      candidate set, the truth samples' robot trajectories, so the maximiser
-//      is the most likely action under the true condition.
-//   3. GRM_t = max(max_k P(a_k,t | truth), P(â_t | truth)) − P(â_t | truth)
-//      with box probabilities ±δ (δ = 0.1 rad, the paper's) or the clipped
-//      log-density; no human: the KDE is the robot marginal (ComputeGeneralized-
-//      Regret with an empty [T, 0] human trajectory). grm_avg = mean_t GRM_t,
-//      grm_wst = max_t GRM_t.
-//   4. Outcome in the world (perception::PerceptionWorld): the goal the executed
-//      path reaches (ReachedGoal: 0 = g_1, 1 = g_2, -1 = none) and whether it
-//      hits the obstacle (Collides, only when the obstacle is present).
-// Expected (docs/method.md §3): low regret when the sensor is right (the robot did
-// what it would do knowing the truth), high when it is wrong.
-//
-// Every stream is derived from the seed and the condition index alone, so the
-// result is bit for bit the same for a seed whatever the thread count. The
-// planner is any JointSampler (generative/sampler.h) that reads the context
-// "sensor_bit" (0 or 1) and samples one angular robot dimension
-// "robot_heading_rad" (the heading at the end of each step, kinematics.h)
-// over the world's num_steps steps, with no human dimensions: the
-// perception-rules demonstrator (perception/world.h) and the CVAE planner.
+// The planner is any JointSampler that reads the context "sensor_bit" (0 or 1) and
+// samples one angular robot dimension "robot_heading_rad" (rad) over the world's
+// num_steps steps, with no human dimensions. Condition i (AllPerceptionConditions
+// order) samples under the reading from Rng(DeriveSeed(seed, 2i)) and under the truth
+// from Rng(DeriveSeed(seed, 2i + 1)): a seed gives the same result bit for bit whatever
+// the thread count. Reference (steps 1-4 per condition, the expected regret):
+// docs/perception.md, "What is computed".
 #pragma once
 
 #include <cstdint>

@@ -4,32 +4,11 @@
 // conditioned on the sensor bit train the planner; four deployments cross
 // obstacle present/absent with sensor right/wrong.
 //
-// Layout (defaults; world frame, metres):
-//
-//        y
-//        ^               g_2 (3, 2.6)
-//        |
-//   robot (0, 0) -> +x      (obstacle, centre (2, 0), radius 0.5)      g_1 (4, 0)
-//
-// The obstacle sits on the straight path to g_1: a robot that does not see it
-// (sensor wrong) drives into it; g_2 lies 41° to the left, and the path to it
-// passes the obstacle with 1.09 m between centres (0.34 m of clearance between
-// the robot and obstacle discs). 8 steps of 0.5 s at 1 m/s
-// (4 m): both goals are reached at about the last step (g_1 is 4 m away, g_2
-// 3.97 m). The robot's action per step is its heading at the end of the step
-// (kinematics.h), like the social-navigation robot.
-//
-// Constants and why: unit speed (docs/method.md §3's ẋ = cos θ); |u| <= 1 rad/s and the
-// controller of the social-navigation robot (gain 1 per step, 0.05 rad of
-// heading noise per step) so both studies share one robot; an obstacle of
-// 0.5 m radius (a person-sized box or a chair cluster) and a robot of 0.25 m
-// radius; a goal counts as reached within 0.5 m.
-//
-// Training data: the sensor is right during data collection (the obstacle is
-// present exactly when the bit says so); the bit is 1 with probability
-// sensor_probability = 0.5; a demonstration drives to g_2 when the bit is 1,
-// else to g_1. Demonstration i of Generate draws from Rng(DeriveSeed(seed, i)):
-// the bit (Bernoulli), then one normal per step.
+// Frame and units: world frame, metres, seconds, headings in rad; the robot's action per
+// step is its heading at the end of the step (kinematics.h). Demonstration i of Generate
+// draws from Rng(DeriveSeed(seed, i)), so a data set replays from its seed.
+// Reference (layout, constants and why, the training data): docs/perception.md,
+// "The world".
 #pragma once
 
 #include <array>

@@ -23,19 +23,6 @@
 namespace hindsight::cli {
 namespace {
 
-// Runs `parse` on the value of `option`; a bad value is a usage error whose
-// message starts with the option ("--metric nosuch: not a metric ...").
-template <typename F>
-auto ParseOptionValue(const std::string& option, F&& parse) -> decltype(parse()) {
-  return ParseOption([&] {
-    try {
-      return parse();
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(fmt::format("{} {}", option, e.what()));
-    }
-  });
-}
-
 // Runs `f` on the score table read from `path`; its InvalidInput errors
 // (e.g. a missing column) name the file.
 template <typename F>
@@ -163,8 +150,8 @@ void AddMineCommand(CLI::App& app) {
   cmd->callback([args] {
     const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
     const Aggregate aggregate =
-        ParseOptionValue("--aggregate", [&] { return ParseAggregate(args->aggregate); });
-    ParseOptionValue("--metric", [&] { return RankingColumn(args->metric, aggregate); });
+        ParseFlag("--aggregate", [&] { return ParseAggregate(args->aggregate); });
+    ParseFlag("--metric", [&] { return RankingColumn(args->metric, aggregate); });
     const ScoreTable t = ReadScoreTable(args->scores);
     const MineResult mined =
         OnTable(args->scores, [&] { return MineTable(t, args->metric, top, aggregate); });
@@ -207,17 +194,17 @@ void AddCompareCommand(CLI::App& app) {
   cmd->callback([args] {
     const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
     const Aggregate aggregate =
-        ParseOptionValue("--aggregate", [&] { return ParseAggregate(args->aggregate); });
+        ParseFlag("--aggregate", [&] { return ParseAggregate(args->aggregate); });
     std::vector<std::string> metrics =
-        ParseOptionValue("--metrics", [&] { return ParseMetricList(args->metrics); });
+        ParseFlag("--metrics", [&] { return ParseMetricList(args->metrics); });
     const ScoreTable t = ReadScoreTable(args->scores);
     if (args->metrics.empty()) metrics = AvailableMetrics(t, aggregate);
     if (metrics.empty()) ThrowInvalid("compare: {}: no metric columns to compare", args->scores);
     // --only A-B[-C...]: checked against the compared metrics before any output.
     std::vector<std::pair<std::string, std::vector<std::size_t>>> only;
     for (const std::string& spec : args->only)
-      only.emplace_back(
-          spec, ParseOptionValue("compare: --only", [&] { return ParseOnlySpec(spec, metrics); }));
+      only.emplace_back(spec,
+                        ParseFlag("compare: --only", [&] { return ParseOnlySpec(spec, metrics); }));
     const std::vector<FailureSet> sets =
         OnTable(args->scores, [&] { return BuildFailureSets(t, metrics, top, aggregate); });
     const CorrelationMatrix spearman =

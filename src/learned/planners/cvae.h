@@ -1,33 +1,14 @@
 // The CVAE perception planner of docs/method.md §3 (second case): a conditional VAE
 // over the robot's T = 8 heading actions given the sensor bit, trained on
 // perception::PerceptionWorld's demonstrations and served as a JointSampler
-// (torch-free header; the LibTorch code is in the plugin,
-// src/learned/torch/cvae.cc; docs/genplan.md).
+// (torch-free header; the LibTorch code is in the plugin, src/learned/torch/cvae.cc).
 //
-// Actions: x ∈ R^T, the heading offsets wrap(θ_t − θ_start) from the start
-// heading; samples map back with θ = wrap(offset + θ_start). Condition c =
-// 2·bit − 1.
-//
-// Model (every MLP has two hidden ReLU layers of `hidden` units; the Gaussian
-// heads are the VQ-VAE's, log-std clamped to [−7, 2]):
-//  - encoder q(z | x, c) = N(μ_q, diag σ_q²) from MLP(x, c), z ∈ R^L,
-//    L = latent_dim (2 by default);
-//  - prior p(z | c) = N(0, I), fixed. Choice: the bit enters the decoder
-//    directly and each bit's demonstrations are one mode (one goal), so a
-//    learned conditional prior would have nothing to add, and a fixed prior
-//    keeps sampling exactly what the KL term trained towards;
-//  - decoder p(x | z, c) = N(μ(z, c), diag σ(z, c)²) over the T offsets.
-// Loss: the negative ELBO per demonstration, nll + kl_weight · KL(q ‖ p),
-// with z = μ_q + σ_q ε (reparameterised, ε from torch's seeded generator).
-//
-// Sampling order (what replays): for S samples under a bit, for s = 0..S−1
-// the L latent normals rng.Normal(); one batched decoder pass; then the T
-// action normals of each sample in [S, T] order, a = μ + σ n. All draws from
-// the caller's Rng; torch under inference mode on one thread.
-//
-// Checkpoint "hindsight.cvae/1": the VQ-VAE's layout ("format", "config" =
-// CvaeConfig JSON, "meta", "epochs_done", "model"), same atomic writes and
-// checks.
+// Actions: headings (rad), seen by the model as offsets wrap(θ_t − θ_start) from the
+// start heading; samples map back to (−π, π].
+// Draw order: every sampling draw comes from the caller's Rng, in the order of
+// docs/genplan.md, "The CVAE (`cvae.h`)"; torch runs under inference mode on one thread.
+// Reference (model, loss, why a fixed prior, checkpoint "hindsight.cvae/1"):
+// docs/genplan.md, "The CVAE (`cvae.h`)" and "Checkpoints".
 #pragma once
 
 #include <cstdint>

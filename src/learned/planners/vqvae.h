@@ -1,58 +1,15 @@
 // The VQ-VAE social-navigation planner of docs/method.md §3 (the paper's generative
 // planner), trained on the rule-based generator's joint trajectories
 // (socialnav/world/rule_based.h) and served as a JointSampler (torch-free header;
-// the LibTorch code is in the plugin, src/learned/torch/vqvae.cc). docs/genplan.md has the figures.
+// the LibTorch code is in the plugin, src/learned/torch/vqvae.cc).
 //
-// Actions. A demo is T = 6 robot and T pedestrian heading actions (rad). The
-// model sees x ∈ R^{2T}: the heading offsets wrap(θ_t − θ_start) of both
-// agents from their start headings (robot 0, pedestrian π: raw pedestrian
-// headings sit around ±π and would wrap), interleaved per step (x[2t] the
-// robot's, x[2t+1] the pedestrian's). Samples map back: θ = wrap(offset +
-// θ_start) in (−π, π].
-//
-// Model (every MLP has two hidden ReLU layers of `hidden` units):
-//  - trajectory encoder E(x) = tanh(MLP(x)) ∈ (−1, 1)^d, d = latent_dim;
-//  - codebook of K = num_codes vectors c_k ∈ R^d; quantisation to the nearest
-//    code k(x) = argmin_k ||E(x) − c_k||² (ties to the lower k) with
-//    straight-through gradients z = E + sg(c_k − E);
-//  - code noise: z + σ_z ε, ε ~ N(0, I_d), in training and in sampling
-//    (σ_z = code_noise_stddev; the latent is bounded by tanh, so 0.1 is a
-//    tenth of a typical code spacing, see min_code_distance);
-//  - decoder P_β(a^R, a^H | z): MLP(z) → a Gaussian mean and log-std
-//    (clamped to [−7, 2]) per (step, agent) over the 2T offsets;
-//  - prior P_α(k | δ, g^R) (the paper's "encoder"): MLP(2δ − 1, 2g^R − 1) →
-//    K logits, a categorical over the codes.
-// Losses (per example, averaged over a minibatch):
-//   nll        −log N(x; μ_β(z), σ_β(z)²), summed over the 2T values
-//   codebook   ||sg(E(x)) − c_k||²          (moves the codes to the data)
-//   commitment ||E(x) − sg(c_k)||²          (weight β = commitment_weight)
-//   prior_ce   −log P_α(k(x) | δ, g^R)      (the prior learns the codes' odds)
-//   loss = nll + codebook_weight · codebook + commitment_weight · commitment
-//          + prior_weight · prior_ce
-// The Gaussian NLL (not a squared error) makes the decoder learn the data's
-// spread per step, which the KDE of generalized regret needs; the prior is
-// trained jointly on the codes the current encoder assigns.
-// Initialisation: the encoder's last layer is rescaled (one scale for all
-// outputs, keeping their geometry) to outputs of RMS 0.5, inside tanh's
-// near-linear range; the codebook is the k-means (kmeans.h) centroids of the
-// encoder outputs of the whole training set, so each code starts as one
-// cluster of trajectories, i.e. one joint outcome. Schedule: the first
-// warmup_epochs train the decoder and the prior only; the encoder then learns
-// at encoder_lr_scale times the learning rate (VqVaeTrainOptions says why).
-// TrainVqVae measures the purity of the codes against the true outcomes.
-//
-// Sampling order (what replays): for S samples given (δ, g^R), one prior pass
-// gives P(k); then for s = 0..S−1: k_s by inverse CDF of P from one
-// rng.Uniform(), then d code-noise normals rng.Normal(); one batched decoder
-// pass over the S noisy codes; then the 2T action normals of each sample in
-// [S, T, agent] order (rng.Normal()), a = μ + σ n. Every draw comes from the
-// caller's Rng (never torch's generator): the same seed and S replay bit for
-// bit. Torch runs under inference mode on one thread.
-//
-// Checkpoint "hindsight.vqvae/1": a torch archive with "format", "config"
-// (VqVaeConfig as JSON), "meta" (training options and figures as JSON),
-// "epochs_done" and the weights "model"; written to a temporary file and
-// renamed, after the k-means initialisation and after every epoch.
+// Actions: T = 6 robot and T pedestrian headings (rad), seen by the model as offsets
+// wrap(θ_t − θ_start) from each agent's start heading; samples map back to (−π, π].
+// Draw order: every draw comes from the caller's Rng (never torch's generator), in the
+// order of docs/genplan.md, "The VQ-VAE (`vqvae.h`)", Sampling: the same seed and S
+// replay bit for bit. Torch runs under inference mode on one thread.
+// Reference (model, losses, initialisation, defaults and why, checkpoint
+// "hindsight.vqvae/1", figures): docs/genplan.md, "Actions" to "Measured figures".
 #pragma once
 
 #include <cstdint>

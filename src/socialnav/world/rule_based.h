@@ -1,36 +1,14 @@
-// The rule-based generator of the social-navigation training data (docs/method.md
-// §3): "10 000 joint trajectories, 6 timesteps each, fixed start positions,
-// two robot goals: human goes left if δ + ε < 1/3, right if δ + ε > 2/3, else
-// straight (a noisy proportional controller towards the chosen goal); the
-// robot goes to g^R by a noisy proportional controller unless it would come
-// close to the human's path, then to the other goal with probability 0.8.
-// Six joint outcomes."
+// The rule-based generator of the social-navigation training data (docs/method.md §3,
+// "The training data (the rule-based generator)"): the pedestrian's goal from the noisy
+// behavior cue δ + ε; the robot's goal g^R or, when g^R conflicts with the pedestrian's,
+// the backup goal with probability 0.8; both then follow their noisy proportional
+// controllers. Six joint outcomes.
 //
-// One joint trajectory given the context (δ, g^R), draws in this order from
-// one Rng:
-//   1. ε = cue_noise_stddev · N(0, 1);
-//   2. human goal h = left if δ + ε < left_threshold, right if δ + ε >
-//      right_threshold, else straight;
-//   3. when world.Conflicts(h, g^R) (the nominal trajectories come closer than
-//      proximity_radius_m; the robot knows the pedestrian's goal, it is the
-//      data-generating process): the robot takes the backup goal 1 − g^R when
-//      Bernoulli(switch_probability), else g^R; otherwise it takes g^R (no draw);
-//   4. the pedestrian's T heading actions (T normals, world.human_controller),
-//   5. the robot's T heading actions (T normals, world.robot_controller).
-// For a data set (Generate), trajectory i draws from its own stream
-// Rng(DeriveSeed(seed, i)): first g^R = 0 with probability goal0_probability
-// (else 1), then δ ~ U[0, 1), then 1-5 above. So the data set replays bit for
-// bit from its seed, and any prefix or single trajectory can be regenerated
-// alone.
-//
-// Choices (not in the paper): δ ~ U[0, 1] (the cue covers its range evenly);
-// ε ~ N(0, 0.1²) (the cue is informative but not decisive near the band
-// edges: P(left | δ = 0.3) = Φ(0.33) = 0.63); g^R uniform over the two goals.
-// With the default world and these, the expected outcome frequencies are
-// (ExpectedOutcomeFrequencies, analytic):
-//   left/goal0 0.3000, left/goal1 0.0333, straight/goal0 0.1667,
-//   straight/goal1 0.1667, right/goal0 0.0333, right/goal1 0.3000
-// (P(left) = P(right) = 0.333345, P(straight) = 0.333311).
+// Draw order (what replays): Sample draws ε, then one Bernoulli only on a conflict,
+// then T pedestrian and T robot normals, all from the caller's Rng; Generate's
+// trajectory i draws from Rng(DeriveSeed(seed, i)): g^R, then δ, then as Sample.
+// Reference (the draw order in full, the choices of δ, ε and g^R, the expected outcome
+// frequencies): docs/socialnav.md, "The rule-based generator".
 #pragma once
 
 #include <array>

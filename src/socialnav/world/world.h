@@ -1,52 +1,14 @@
 // The social-navigation world of docs/method.md §3 (the paper's hardware study): a
 // Dubins robot must reach its goal g^R unless that would bring it close to a
 // pedestrian, then it takes the backup goal; the pedestrian walks to one of
-// three goals (left, straight, right) and leaks a behaviour cue δ ∈ [0, 1].
+// three goals (left, straight, right) and leaks a behavior cue δ ∈ [0, 1].
 //
-// Frame and layout (defaults; world frame, metres, x towards the pedestrian):
-//
-//        y
-//        ^                          H_right (1, 3)         R_goal0 (3, 3)
-//        |
-//   robot (0, 0) -> +x   H_straight (1, 0)    <- pedestrian (6, 0), heading pi
-//        |
-//                                   H_left (1, -3)         R_goal1 (3, -3)
-//
-// The two meet head-on, 6 m apart. Robot goal 0 lies on the robot's left (+y),
-// goal 1 on its right (-y). Human goals are named from the pedestrian's own
-// point of view: walking towards -x, its left is -y. Over the 6 steps of 0.5 s
-// (3 s) the robot drives 3 m and the pedestrian walks 3.6 m, so no goal is
-// reached within the horizon: the goals are directions of travel, and an
-// outcome is read from the direction an agent went (ClassifyHumanGoal /
-// ClassifyRobotGoal).
-//
-// With these defaults the noise-free ("nominal") trajectories give the
-// conflict table (nominal minimum robot–human distance, m):
-//                    robot goal 0 (+y)   robot goal 1 (-y)
-//   human left  (-y)       3.27               0.75  <- conflict
-//   human straight         1.91               1.91
-//   human right (+y)       0.75  <- conflict  3.27
-// so with proximity_radius_m = 1 the robot's goal is "close to the human's
-// path" exactly when the pedestrian turns to the robot's side; a straight
-// pedestrian passes between the two robot paths. (The table is computed from
-// the options, never hard-coded: SocialNavWorld::NominalMinDistance.)
-//
-// Constants and why:
-//  - 2 Hz action rate, 6 steps (docs/method.md §3 / the paper).
-//  - Robot 1.0 m/s with |u| <= 1 rad/s: a small indoor robot (TurtleBot /
-//    Jackal class) and the unit speed of docs/method.md §3's Dubins model; at 1 rad/s
-//    the turn from 0 to the 45° bearing of a goal takes under a second.
-//  - Pedestrian 1.2 m/s: typical free walking speed (1.2-1.4 m/s).
-//  - Controllers (kinematics.h HeadingController): robot gain 1 per step
-//    (turn-rate command 2 rad/s per rad of heading error, saturating at
-//    1 rad/s) with 0.05 rad (≈3°) of heading noise per step (0.1 rad/s of
-//    turn-rate noise); pedestrian gain 0.6 per step (a smooth turn towards its
-//    goal, so the first heading reveals the turn but only partly) with 0.05 rad
-//    of heading noise per step. The noise is about half of the KDE box
-//    half-width δ = 0.1 rad of generalized regret, so a correct action has a
-//    sizeable box probability and a wrong one almost none.
-//  - Proximity 1.0 m between the agents' centres: "close proximity" of the
-//    paper (a person's comfort distance is 0.5-1.2 m).
+// Frame and units: world frame, metres, seconds, headings in rad; x points from the
+// robot at (0, 0) towards the pedestrian at (6, 0). Robot goal 0 lies on the robot's
+// left (+y); human goals are named from the pedestrian's own point of view (its left
+// is −y).
+// Reference (layout, the nominal conflict table, constants and why): docs/socialnav.md,
+// "Deployments" and "The world: layout and constants".
 #pragma once
 
 #include <array>
