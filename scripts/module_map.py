@@ -6,9 +6,11 @@ Modules are the folders under src/ listed in the top CMakeLists.txt's
 headers and those of modules listed before it; its tests (its test/ folder)
 may also include the modules its CMakeLists.txt names in TEST_DEPS.
 
-  scripts/module_map.py --check      exit 1, one line per include that goes up
-  scripts/module_map.py --markdown   the map as a table (docs/architecture.md)
-  scripts/module_map.py --dot        the map for graphviz (dot -Tsvg)
+  scripts/module_map.py --check       exit 1, one line per include that goes up,
+                                      or when docs/architecture.md's table is stale
+  scripts/module_map.py --markdown    the map as a table
+  scripts/module_map.py --update-doc  writes that table into docs/architecture.md
+  scripts/module_map.py --dot         the map for graphviz (dot -Tsvg)
 """
 import argparse
 import os
@@ -78,12 +80,32 @@ def scan(modules):
     return edges
 
 
+BEGIN = '<!-- module-map:begin (scripts/module_map.py --markdown) -->'
+END = '<!-- module-map:end -->'
+
+
+def library_uses(modules, edges, rank):
+    return {m: sorted({e[3] for e in edges if e[2] == m and '/test/' not in e[0]}, key=rank.get)
+            for m in modules}
+
+
+def markdown(modules, edges, rank):
+    uses = library_uses(modules, edges, rank)
+    test_uses = {m: sorted({e[3] for e in edges if e[2] == m and '/test/' in e[0]} - set(uses[m]),
+                           key=rank.get) for m in modules}
+    lines = ['| module | its code includes | its tests also include |', '|---|---|---|']
+    for m in modules:
+        lines.append(f'| `{m}` | {", ".join(uses[m]) or "-"} | {", ".join(test_uses[m]) or "-"} |')
+    return '\n'.join(lines) + '\n'
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument('--check', action='store_true')
     group.add_argument('--markdown', action='store_true')
     group.add_argument('--dot', action='store_true')
+    group.add_argument('--update-doc', action='store_true')
     args = parser.parse_args()
     modules = modules_in_order()
     for mod in modules:
@@ -91,6 +113,15 @@ def main():
             sys.exit(f'module_map: module {mod} of CMakeLists.txt has no folder src/{mod}')
     rank = {m: i for i, m in enumerate(modules)}
     edges = scan(modules)
+    table = markdown(modules, edges, rank)
+    doc_path = os.path.join(ROOT, 'docs', 'architecture.md')
+    doc = open(doc_path, encoding='utf-8').read()
+    begin = doc.index(BEGIN) + len(BEGIN)
+    end = doc.index(END)
+    fresh = doc[:begin] + '\n' + table + doc[end:]
+    if args.update_doc:
+        open(doc_path, 'w', encoding='utf-8').write(fresh)
+        return 0
     if args.check:
         allowed = test_deps(modules)
         up = [e for e in edges if rank[e[3]] > rank[e[2]]
@@ -98,27 +129,26 @@ def main():
         for path, line, mod, to, header in up:
             print(f'{path}:{line}: includes "{header}": module {to} is not below module {mod}')
         deps = {(e[2], e[3]) for e in edges}
-        test_up = {(e[2], e[3]) for e in edges if rank[e[3]] > rank[e[2]]} - {(e[2], e[3]) for e in up}
+        test_up = ({(e[2], e[3]) for e in edges if rank[e[3]] > rank[e[2]]}
+                   - {(e[2], e[3]) for e in up})
         print(f'module_map: {len(modules)} modules, {len(deps)} module dependencies, '
               f'{len(edges)} includes across modules, {len(up)} going up'
               + (f' ({len(test_up)} test-only dependencies on later modules, each in TEST_DEPS: '
                  + ', '.join(f'{a} -> {b}' for a, b in sorted(test_up)) + ')' if test_up else ''))
-        return 1 if up else 0
-    uses = {m: sorted({e[3] for e in edges if e[2] == m and '/test/' not in e[0]},
-                      key=rank.get) for m in modules}
-    test_uses = {m: sorted({e[3] for e in edges if e[2] == m and '/test/' in e[0]} - set(uses[m]),
-                           key=rank.get) for m in modules}
+        stale = fresh != doc
+        if stale:
+            print('module_map: docs/architecture.md\'s module map is stale: run '
+                  'scripts/module_map.py --update-doc')
+        return 1 if up or stale else 0
     if args.markdown:
-        print('| module | its code includes | its tests also include |')
-        print('|---|---|---|')
-        for m in modules:
-            print(f'| `{m}` | {", ".join(uses[m]) or "-"} | {", ".join(test_uses[m]) or "-"} |')
-    else:
-        print('digraph modules {\n  rankdir=BT; node [shape=box, fontname="sans-serif"];')
-        for m in modules:
-            for to in uses[m]:
-                print(f'  "{m}" -> "{to}";')
-        print('}')
+        print(table, end='')
+        return 0
+    uses = library_uses(modules, edges, rank)  # --dot
+    print('digraph modules {\n  rankdir=BT; node [shape=box, fontname="sans-serif"];')
+    for m in modules:
+        for to in uses[m]:
+            print(f'  "{m}" -> "{to}";')
+    print('}')
     return 0
 
 
