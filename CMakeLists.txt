@@ -64,8 +64,8 @@ include(cmake/HindsightModule.cmake)
 # new code goes). learned/torch is the LibTorch plugin: nothing links it, the
 # torch-free sides load it with dlopen.
 set(modules
-  core geometry metrics generative tracks report                      # foundations
-  driving/map driving/dynamics driving/log driving/reward driving/io driving/scoring
+  core geometry dynamics metrics generative tracks report             # foundations
+  driving/map driving/log driving/reward driving/io driving/scoring
   driving/traffic driving/prediction driving/planning driving/scenarios driving/sim
   driving/example driving/report                                      # the driving domain
   socialnav/world perception socialnav/study                          # the reward-free domains

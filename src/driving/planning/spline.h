@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/types.h"
-#include "driving/dynamics/dynamics.h"
+#include "dynamics/dynamics.h"
 #include "driving/map/lane_geometry.h"
 
 namespace hindsight {

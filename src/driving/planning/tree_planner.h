@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "driving/dynamics/dynamics.h"
+#include "dynamics/dynamics.h"
 #include "driving/map/lane_geometry.h"
 #include "driving/prediction/predictor.h"
 #include "driving/reward/tpp.h"

@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "core/error.h"
-#include "driving/dynamics/dynamics.h"
+#include "dynamics/dynamics.h"
 
 namespace hindsight::socialnav {
 

@@ -1,4 +1,4 @@
-#include "driving/dynamics/dynamics.h"
+#include "dynamics/dynamics.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
