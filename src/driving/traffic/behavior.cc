@@ -7,7 +7,6 @@
 #include "driving/traffic/traffic.h"
 
 namespace hindsight {
-
 namespace {
 
 // One mixture component: every number a uniform range [lo, hi] (lo == hi for

@@ -8,7 +8,6 @@
 #include "driving/traffic/traffic.h"
 
 namespace hindsight {
-
 namespace {
 
 // "" when lo <= v (or lo < v when strict) and v is finite.

@@ -1,4 +1,4 @@
-// Conflict points, lane ends and routes of a lane network (see traffic.h).
+// Conflict points, lane ends and routes of a lane network (docs/traffic.md).
 #include "driving/traffic/topology.h"
 
 #include <algorithm>
@@ -9,7 +9,6 @@
 #include "core/error.h"
 
 namespace hindsight {
-
 namespace {
 
 constexpr double kJoint_m = 1.0;      // lanes "run on" when within this

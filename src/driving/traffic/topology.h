@@ -1,5 +1,5 @@
 // Internal to the traffic module: the facts about a map that the traffic
-// rules precompute once per world (see traffic.h for the rules).
+// rules precompute once per world (docs/traffic.md describes the rules).
 #pragma once
 
 #include <vector>

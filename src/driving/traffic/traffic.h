@@ -1,112 +1,11 @@
-// Reactive rule-based traffic (docs/method.md §2, the stand-in for BITS agents):
-// IDM car-following on the bumper-to-bumper gap in which the robot counts as a
-// leader, MOBIL lane changes, gap acceptance and yielding at intersections and
-// merges, stopped and parked vehicles; per-driver parameters drawn from a
-// named behaviour distribution ("source" for predictor training data,
-// "deployment" shifted from it).
-//
-// Vehicles live on a LaneNetwork: each follows a route (a lane sequence along
-// successors) at arc length s with a lateral offset from its lane's centre.
-//
-// The rules of one step (TrafficWorld::Step), all evaluated on the state at
-// the start of the step and applied to every vehicle at once (lane changes
-// are decided in index order, each seeing the earlier ones):
-//
-// * Path occupancy (one mechanism for every leader). A vehicle's path is its
-//   current lane followed by the next lanes of its route up to
-//   TrafficOptions::lookahead_m (the last lane of a route extends straight
-//   past its end). Another road user (a vehicle, or the ego when
-//   DriverParams::reacts_to_ego) is in the path when its centre projects onto
-//   the path ahead of the vehicle's centre and its lateral extent (its box
-//   turned by its heading relative to the path) overlaps the corridor
-//   [min(lat, 0) - w/2, max(lat, 0) + w/2] (lat the vehicle's own offset, w
-//   its lane's width): the lane plus, during a lane change, the strip back
-//   to where it is. So the robot is a leader as soon as part of it is in the
-//   lane, and a vehicle that is leaving a lane stays a leader there until it
-//   is out. A vehicle that has switched into a lane (a lane change in
-//   progress) counts as at that lane's centre at once, so its new followers
-//   react immediately (as in MOBIL). Users heading within 45° of the path (or
-//   against it) are car-following leaders at speed max(0, v cos Δheading);
-//   users crossing it (45°..135°) are leaders at speed 0, unless they will
-//   have left the corridor (at their speed) 0.5 s before the vehicle could
-//   reach them, and unless both see each other crossing, when only the one
-//   with the larger priority key (below) brakes. The gap is bumper to bumper
-//   along the path: Δs minus the vehicle's half length minus the user's half
-//   extent along the path. The acceleration is the minimum of IDM on the
-//   nearest leader, on a lane end and on a give-way line.
-// * Lane ends. A lane "ends" (TrafficWorld::LaneEnds) when no successor
-//   runs on from it (starts within 1 m of its end) while a left/right
-//   neighbour runs on past its end (an acceleration lane, a dropped lane),
-//   or when it and a neighbour run on into a common successor and it is the
-//   one that bends more (a tapered acceleration lane; a tie drops the right
-//   one). A stopped obstacle stands where a vehicle centred on the lane would
-//   be half in the neighbour (the taper), else at the lane's end: it gives
-//   MOBIL the incentive to leave (a forced merge, taken even by drivers with
-//   may_change_lanes = false); nobody changes into such a lane. Such lane
-//   pairs are not give-way conflicts.
-// * MOBIL. A vehicle reconsiders its lane when its period ticks: vehicle i at
-//   the step where floor(time_s / mobil_period_s + frac(0.618 i)) increases
-//   (deterministic, spread over vehicles). Candidates are the left and right
-//   neighbours of its lane that exist at its position (s within the
-//   neighbour, within 30° of its heading) and do not end; the right is
-//   tried first and the larger incentive wins. No change while one is in
-//   progress, on a lane with conflict points (intersection connectors),
-//   while committed to or held at a give-way line, or when stopped. MOBIL
-//   accelerations are IDM on car-following leaders and lane ends (not
-//   give-way lines); a target with a bumper gap < 1 m ahead or behind is
-//   never safe. Followers are judged with their own IDM parameters, the ego
-//   with the deciding driver's (a driver expects others to drive like it),
-//   and only by drivers that react to it. The change switches the vehicle to
-//   the neighbour at once (s re-projected, lateral_m = the offset from the
-//   new centre, e.g. ±3.6) and lateral_m then goes to 0 along the quintic
-//   1 - (10u³ - 15u⁴ + 6u⁵), u = elapsed / lane_change_duration_s; its yaw
-//   is atan2(dlateral/dt, max(v, 1 m/s)) bounded to ±0.35 rad. The route is
-//   re-derived from the new lane with RouteAlongSuccessors, heading where
-//   the old route's next lane went.
-// * Gap acceptance. Conflict points are precomputed once per world: the
-//   crossings of two lane centrelines that are not successor/predecessor or
-//   left/right of each other (points where both lanes start, a diverge, are
-//   not conflicts) and merge points (two lanes that end within 1 m of each
-//   other at a common successor). A lane with conflict points has a give-way
-//   line at max(0, s_first_conflict - 10 m). A vehicle whose path reaches a
-//   give-way line it has not crossed checks, for every conflict point of that
-//   lane, every user with priority over it that heads for the conflicting
-//   lane within its path (at least lookahead_m, and 10 s at its speed) and
-//   has not cleared the point (rear past it by half the lane width + 1 m).
-//   It accepts a user j when j's arrival time t_j (front at the point; j
-//   accelerating at its max_accel up to its desired speed; the ego at its
-//   current speed) is >= max(t_line + critical_gap_s, t_clear + 1 s), with
-//   t_line and t_clear its own earliest times to reach the line and to clear
-//   the point, or when j will have cleared the point (at its current speed)
-//   1 s before it arrives there. A driver that was held waits a further
-//   reaction_gap_s (Vehicle::hesitation_left_s counts it down) once every
-//   gap is acceptable. An accepted gap within the comfortable stopping
-//   distance v²/(2b) + 2 m of the line commits it (Vehicle::committed_lane:
-//   it no longer yields there); so does being past the point of no return
-//   (v²/(2 max_brake) > distance to the line). An unaccepted line is a
-//   stopped obstacle s0 - 1 m beyond it (the driver stops about 1 m before
-//   it). A committed driver does not re-check: only the crossing-leader rule
-//   above protects it from a user that enters its path afterwards.
-// * Priority (deterministic, never a deadlock): vehicles are ordered by the
-//   key (group, t, index): group 0 for vehicles committed to or inside a
-//   conflict lane, stopped, or with no give-way line ahead; otherwise
-//   1 + (2 when the line's lane is off TrafficOptions::priority_axis_rad) +
-//   (1 when it turns more than 30°); t is the time to reach the line
-//   (negative past it). A vehicle queued behind one that has not crossed its
-//   own line takes that one's key when larger, so the smallest key is the
-//   head of a queue. A vehicle yields only to vehicles of smaller key and,
-//   when it reacts to the robot, always to the ego (an ego slower than
-//   0.5 m/s that is not on the conflicting lane counts as not coming). The
-//   smallest key never waits for another vehicle, so some vehicle always
-//   proceeds, and two vehicles never both enter on each other's account. So:
-//   the priority road before the others, straight traffic before turning
-//   traffic, then first come first served.
-// * Stopped vehicles (DriverParams::stopped) never move; they are leaders
-//   and conflicting users for the others.
-// * Motion: v ← max(0, v + a dt), s ← s + the distance covered (a stop within
-//   the step stops there); a vehicle passing the end of its lane moves to the
-//   next lane of its route, past the end of its route it keeps going along
-//   the last lane's extension.
+// Reactive rule-based traffic (docs/method.md §2, the stand-in for BITS
+// agents): IDM car-following in which the robot counts as a leader, MOBIL lane
+// changes, gap acceptance and yielding at intersections and merges, stopped
+// and parked vehicles; per-driver parameters drawn from a named behaviour
+// distribution ("source" for predictor training data, "deployment" shifted
+// from it). Vehicles follow lane routes of a LaneNetwork at arc length s (m)
+// and lateral offset (m, + left); poses are in the map's world frame.
+// The rules of one step, exactly: docs/traffic.md.
 #pragma once
 
 #include <cstdint>
@@ -280,7 +179,7 @@ struct TrafficOptions {
   std::string Validate() const;
 };
 
-/// A point where two lanes' centrelines meet (see the file comment).
+/// A point where two lanes' centrelines meet (docs/traffic.md, "Gap acceptance").
 struct ConflictPoint {
   double s_m = 0.0;        ///< arc length on the lane that lists it
   int other_lane = -1;     ///< the conflicting lane
@@ -350,7 +249,7 @@ class TrafficWorld {
 
   /// The conflict points of `lane` (a lane index), by increasing s_m.
   const std::vector<ConflictPoint>& conflicts(int lane) const;
-  /// Whether `lane` ends while a neighbour continues (see the file comment).
+  /// Whether `lane` ends while a neighbour continues (docs/traffic.md, "Lane ends").
   bool LaneEnds(int lane) const;
 
   /// Builds a world from observed poses (for the IDM rollout predictor):
@@ -370,7 +269,7 @@ class TrafficWorld {
   struct Topology;
 
  private:
-  friend class TrafficStep;  // the rules of Step (world.cc)
+  friend class TrafficStep;  // the rules of Step (world_internal.h)
   struct Scratch;
   /// Scratch buffers of Step, reused between steps; a copy starts empty.
   struct ScratchHolder {
