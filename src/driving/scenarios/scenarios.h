@@ -1,29 +1,9 @@
-// The scenario suite (the templates that mirror the paper's figures):
-// behind a stopped truck with traffic in the next lane; an intersection with
-// crossing traffic; parked cars along the curb; neighbours changing lanes
-// ahead; an on-ramp merge; dense stop-and-go. Each template is crossed with
-// seeds: `--scenes 96` by default, 20 s each at 0.1 s.
-//
-// A scene is a procedurally generated road map (driving/map/road_generators.h), the
-// ego's start state and route, and 6..20 human vehicles of the traffic model
-// (driving/traffic/traffic.h) with driver parameters drawn from a named behaviour
-// distribution: "deployment" (the default, shifted from the predictors'
-// training traffic) or "source". The layout (road, positions, speeds, roles)
-// and the driver parameters come from separate random streams of the scene's
-// seed, so the same scene under "source" and "deployment" has the same
-// geometry and initial state and differs only in how its drivers behave.
-//
-// Replicates: replicate r > 0 of a scene keeps everything but the driver
-// parameters (the map, the ego, the agents with their sizes, routes, initial
-// states and roles) and re-draws every human's DriverParams from the same
-// behaviour distribution with the replicate's own seed (ReplicateParamsSeed).
-// The traffic model has no randomness of its own (it is all in the
-// DriverParams), so this is all a replicate changes: the same scene with
-// other drivers. Replicate 0 is the scene itself.
-//
-// Reproducible bit for bit: MakeScenario is a pure function of (options,
-// index); the scene's seed alone (with its template, behaviour, replicate,
-// duration and step) replays it through MakeScenarioFromSeed.
+// The scenario suite of the driving study: six seeded scene templates
+// (stopped_truck, intersection, parked_cars, lane_changes, merge,
+// stop_and_go), each scene a generated road map in the world frame (m), the
+// ego's start and route, and 6..20 human vehicles with drawn driver
+// parameters; traffic replicates re-draw only the drivers. Every scene
+// replays bit for bit from its seed. Reference: docs/scenarios.md.
 #pragma once
 
 #include <cstdint>
