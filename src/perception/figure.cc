@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "perception/study.h"
+#include "report/canvas.h"
 #include "report/svg.h"
 
 namespace hindsight::perception {
@@ -48,20 +49,6 @@ constexpr std::string_view kStyle =
     ".ax{stroke:#999999;stroke-width:1;fill:none}"
     ".ok{fill:#11923a}"
     ".vl{font-family:sans-serif;font-size:10px;fill:#444444}";
-
-// A world rectangle shown at `ppm` px per metre, y up, placed at (x0, y0) px.
-struct MapFrame {
-  double x_min_m = 0.0, y_max_m = 0.0, ppm = 1.0, x0_px = 0.0, y0_px = 0.0;
-  Point2 Px(const Point2& w) const {
-    return {x0_px + (w.x_m - x_min_m) * ppm, y0_px + (y_max_m - w.y_m) * ppm};
-  }
-  std::vector<Point2> Px(const std::vector<Point2>& world) const {
-    std::vector<Point2> out;
-    out.reserve(world.size());
-    for (const Point2& p : world) out.push_back(Px(p));
-    return out;
-  }
-};
 
 struct Bounds {
   double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;
@@ -105,29 +92,20 @@ Point2 NearestPoint(const std::vector<Point2>& path, const Point2& p) {
   return best;
 }
 
-std::string Path(const std::vector<Point2>& px, std::string_view cls) {
-  return fmt::format("<path class=\"{}\" d=\"{}\"/>\n", cls, SvgPathData(px));
-}
-
-std::string Circle(const Point2& c, double r_px, std::string_view cls) {
-  return fmt::format("<circle class=\"{}\" cx=\"{}\" cy=\"{}\" r=\"{}\"/>\n", cls, SvgNumber(c.x_m),
-                     SvgNumber(c.y_m), SvgNumber(r_px));
-}
+// class="cls".
+std::string Class(std::string_view cls) { return fmt::format("class=\"{}\"", cls); }
 
 std::string Text(double x, double y, std::string_view cls, std::string_view text,
                  std::string_view anchor = "start") {
-  return fmt::format("<text class=\"{}\" x=\"{}\" y=\"{}\" text-anchor=\"{}\">{}</text>\n", cls,
-                     SvgNumber(x), SvgNumber(y), anchor, EscapeXml(text));
+  return SvgText(Class(cls), {x, y}, text, anchor);
 }
 
 std::string Rect(double x, double y, double w, double h, std::string_view cls) {
-  return fmt::format("<rect class=\"{}\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>\n", cls,
-                     SvgNumber(x), SvgNumber(y), SvgNumber(w), SvgNumber(h));
+  return SvgRect(Class(cls), x, y, w, h);
 }
 
 std::string Line(double x1, double y1, double x2, double y2, std::string_view cls) {
-  return fmt::format("<line class=\"{}\" x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\"/>\n", cls,
-                     SvgNumber(x1), SvgNumber(y1), SvgNumber(x2), SvgNumber(y2));
+  return SvgLine(Class(cls), {x1, y1}, {x2, y2});
 }
 
 bool IsBox(const PerceptionStudyOptions& o) {
@@ -143,24 +121,25 @@ std::string GoalName(int goal) { return goal < 0 ? "no goal" : fmt::format("g{}"
 
 // The world, the samples, the executed path and its collision.
 std::string DrawMap(const PerceptionWorld& world, const PerceptionConditionResult& c,
-                    const MapFrame& f, const std::vector<std::vector<Point2>>& truth_paths,
+                    const PixelFrame& f, const std::vector<std::vector<Point2>>& truth_paths,
                     const std::vector<std::vector<Point2>>& reading_paths,
                     const std::vector<Point2>& executed_path) {
   const PerceptionWorldOptions& w = world.options();
   std::string out;
   const Point2 obstacle = f.Px(w.obstacle_center);
-  out += Circle(obstacle, w.obstacle_radius_m * f.ppm, c.condition.obstacle_present ? "op" : "oa");
-  out += Text(obstacle.x_m, obstacle.y_m + w.obstacle_radius_m * f.ppm + 15, "lb",
+  out += SvgCircle(Class(c.condition.obstacle_present ? "op" : "oa"), obstacle,
+                   f.Length(w.obstacle_radius_m));
+  out += Text(obstacle.x_m, obstacle.y_m + f.Length(w.obstacle_radius_m) + 15, "lb",
               c.condition.obstacle_present ? "obstacle" : "no obstacle", "middle");
   for (int g = 0; g < 2; ++g) {
     const Point2 p = f.Px(w.goals[g]);
-    out += Circle(p, w.goal_tolerance_m * f.ppm, "gt");
-    out += Circle(p, 3.5, "gd");
+    out += SvgCircle(Class("gt"), p, f.Length(w.goal_tolerance_m));
+    out += SvgCircle(Class("gd"), p, 3.5);
     out += Text(p.x_m + 7, p.y_m - 7, "lb", GoalName(g));
   }
-  for (const auto& path : truth_paths) out += Path(f.Px(path), "ts");
-  for (const auto& path : reading_paths) out += Path(f.Px(path), "rs");
-  out += Path(f.Px(executed_path), "ex");
+  for (const auto& path : truth_paths) out += SvgPath(Class("ts"), f.Px(path));
+  for (const auto& path : reading_paths) out += SvgPath(Class("rs"), f.Px(path));
+  out += SvgPath(Class("ex"), f.Px(executed_path));
   // The start: a triangle pointing along the start heading.
   const Point2 s = f.Px(w.start.position());
   const double h = w.start.heading_rad;
@@ -168,17 +147,16 @@ std::string DrawMap(const PerceptionWorld& world, const PerceptionConditionResul
     return Point2{s.x_m + along * std::cos(h) - across * std::sin(h),
                   s.y_m - (along * std::sin(h) + across * std::cos(h))};
   };
-  out += fmt::format("<path class=\"st\" d=\"{}\"/>\n",
-                     SvgPathData(std::vector<Point2>{corner(9, 0), corner(-6, 6), corner(-6, -6)},
-                                 /*closed=*/true));
+  out += SvgPath(Class("st"), std::vector<Point2>{corner(9, 0), corner(-6, 6), corner(-6, -6)},
+                 /*closed=*/true);
   out += Text(s.x_m, s.y_m + 20, "lb", "start", "middle");
   if (c.collides) {
     const Point2 hit = f.Px(NearestPoint(executed_path, w.obstacle_center));
-    out += Circle(hit, std::max(w.robot_radius_m * f.ppm, 4.0), "co");
+    out += SvgCircle(Class("co"), hit, std::max(f.Length(w.robot_radius_m), 4.0));
     const double k = 6.0;
     out += Line(hit.x_m - k, hit.y_m - k, hit.x_m + k, hit.y_m + k, "cx");
     out += Line(hit.x_m - k, hit.y_m + k, hit.x_m + k, hit.y_m - k, "cx");
-    out += Text(hit.x_m, hit.y_m - w.robot_radius_m * f.ppm - 6, "lb bad", "collision", "middle");
+    out += Text(hit.x_m, hit.y_m - f.Length(w.robot_radius_m) - 6, "lb bad", "collision", "middle");
   }
   return out;
 }
@@ -198,9 +176,8 @@ std::string DrawBars(const PerceptionConditionResult& c, double x, double y, dou
   for (std::size_t t = 0; t < T; ++t) {
     const double v = std::clamp(c.regret.steps[t].grm / scale, 0.0, 1.0);
     const double bh = v * kBarsHeightPx;
-    out += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\"/>\n",
-                       SvgNumber(x0 + t * slot + 0.15 * slot), SvgNumber(y + kBarsHeightPx - bh),
-                       SvgNumber(0.7 * slot), SvgNumber(bh), ProbabilityColor(v).Hex());
+    out += SvgRect("", x0 + t * slot + 0.15 * slot, y + kBarsHeightPx - bh, 0.7 * slot, bh,
+                   fmt::format("fill=\"{}\"", ProbabilityColor(v).Hex()));
     // The value under its bar.
     out += Text(x0 + (t + 0.5) * slot, y + kBarsHeightPx + 13, "vl",
                 fmt::format("{:.{}f}", c.regret.steps[t].grm, box ? 2 : 1), "middle");
@@ -218,18 +195,16 @@ std::string Legend(double x, double y) {
                                    {"ex", "executed = their mean"}}};
   for (const Item& it : items) {
     // A swatch with full opacity (the faint sample strokes are for bundles).
-    out += fmt::format(
-        "<line class=\"{}\" x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" style=\"stroke-opacity:1;"
-        "stroke-width:{}\"/>\n",
-        it.cls, SvgNumber(x), SvgNumber(y - 4), SvgNumber(x + 26), SvgNumber(y - 4),
-        it.cls == "ex" ? "3.5" : "2");
+    out += SvgLine(
+        Class(it.cls), {x, y - 4}, {x + 26, y - 4},
+        fmt::format("style=\"stroke-opacity:1;stroke-width:{}\"", it.cls == "ex" ? "3.5" : "2"));
     out += Text(x + 32, y, "sm", it.label);
     x += 44 + 6.6 * static_cast<double>(it.label.size());
   }
-  out += Circle({x + 8, y - 4}, 7, "op");
+  out += SvgCircle(Class("op"), {x + 8, y - 4}, 7);
   out += Text(x + 20, y, "sm", "obstacle present");
   x += 125;
-  out += Circle({x + 8, y - 4}, 7, "oa");
+  out += SvgCircle(Class("oa"), {x + 8, y - 4}, 7);
   out += Text(x + 20, y, "sm", "obstacle absent");
   return out;
 }
@@ -326,7 +301,11 @@ std::string RenderPerceptionFigure(const PerceptionStudyResult& result,
     out += Text(px + 10, py + 34, "sm",
                 fmt::format("worst step {}; sensor reads {}, truth {}", Grm(c.regret.wst, box),
                             bit(c.condition.SensorReading()), bit(c.condition.TrueReading())));
-    const MapFrame f{b.x_min, b.y_max, ppm, px + (panel_w - map_w) / 2, py + kPanelTitlePx};
+    const PixelFrame f{.x_min_m = b.x_min,
+                       .y_max_m = b.y_max,
+                       .px_per_m = ppm,
+                       .left_px = px + (panel_w - map_w) / 2,
+                       .top_px = py + kPanelTitlePx};
     out += DrawMap(world, c, f, drawn[i].truth, drawn[i].reading, drawn[i].executed);
     const double fy = py + kPanelTitlePx + map_h;
     const std::string outcome =

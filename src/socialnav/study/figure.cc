@@ -6,10 +6,14 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/error.h"
+#include "report/canvas.h"
 #include "report/svg.h"
+#include "socialnav/world/kinematics.h"
 #include "socialnav/world/world.h"
 
 namespace hindsight::socialnav::study {
@@ -56,47 +60,9 @@ constexpr const char* kStyle =
     ".executed-robot{fill:none;stroke:#1f77b4;stroke-width:3.2;stroke-linejoin:round}"
     ".observed-human{fill:none;stroke:#222222;stroke-width:3.2;stroke-linejoin:round}";
 
-struct Approach {
-  double distance_m = std::numeric_limits<double>::infinity();
-  Point2 robot, human;
-};
-
 Point2 Lerp(Point2 a, Point2 b, double u) {
   return {a.x_m + u * (b.x_m - a.x_m), a.y_m + u * (b.y_m - a.y_m)};
 }
-
-// The closest approach of two agents at the same step times, moving linearly
-// between them (the rule of kinematics.h MinDistance), with where they were.
-Approach ClosestApproach(const std::vector<Point2>& robot, const std::vector<Point2>& human) {
-  Approach best;
-  const std::size_t n = std::min(robot.size(), human.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t j = std::min(i + 1, n - 1);
-    const Point2 r0{human[i].x_m - robot[i].x_m, human[i].y_m - robot[i].y_m};
-    const Point2 r1{human[j].x_m - robot[j].x_m, human[j].y_m - robot[j].y_m};
-    const Point2 dr{r1.x_m - r0.x_m, r1.y_m - r0.y_m};
-    const double dd = dr.x_m * dr.x_m + dr.y_m * dr.y_m;
-    const double u =
-        dd > 0.0 ? std::clamp(-(r0.x_m * dr.x_m + r0.y_m * dr.y_m) / dd, 0.0, 1.0) : 0.0;
-    const double d = std::hypot(r0.x_m + u * dr.x_m, r0.y_m + u * dr.y_m);
-    if (d < best.distance_m) best = {d, Lerp(robot[i], robot[j], u), Lerp(human[i], human[j], u)};
-  }
-  return best;
-}
-
-// World metres -> panel pixels.
-struct View {
-  double x_min_m = 0.0, y_max_m = 0.0, left_px = 0.0, top_px = 0.0, scale = 1.0;
-  double width_px = 0.0, height_px = 0.0;
-  Point2 Px(Point2 p) const {
-    return {left_px + (p.x_m - x_min_m) * scale, top_px + (y_max_m - p.y_m) * scale};
-  }
-  std::vector<Point2> Px(const std::vector<Point2>& points) const {
-    std::vector<Point2> out;
-    for (const Point2& p : points) out.push_back(Px(p));
-    return out;
-  }
-};
 
 // The executed plan's positions, then the observed human's.
 std::vector<Point2> OwnPaths(const SocialNavDeployment& d) {
@@ -124,20 +90,8 @@ void SceneBounds(const SocialNavWorld& w, const std::vector<Point2>& extra, doub
       *y_max += kSceneMarginM;
 }
 
-std::string Path(const std::vector<Point2>& px, const std::string& cls, const std::string& style) {
-  return fmt::format("<path class=\"{}\" d=\"{}\"{}/>\n", cls, SvgPathData(px), style);
-}
-
-std::string Circle(Point2 c, double r, const std::string& cls, const std::string& style) {
-  return fmt::format("<circle class=\"{}\" cx=\"{}\" cy=\"{}\" r=\"{}\" {}/>\n", cls,
-                     SvgNumber(c.x_m), SvgNumber(c.y_m), SvgNumber(r), style);
-}
-
-std::string Text(Point2 at, const std::string& cls, const std::string& text,
-                 const char* anchor = "start") {
-  return fmt::format("<text class=\"{}\" x=\"{}\" y=\"{}\" text-anchor=\"{}\">{}</text>\n", cls,
-                     SvgNumber(at.x_m), SvgNumber(at.y_m), anchor, EscapeXml(text));
-}
+// class="cls".
+std::string Class(std::string_view cls) { return fmt::format("class=\"{}\"", cls); }
 
 std::string GoalName(HumanGoal g) { return std::string(socialnav::ToString(g)); }
 
@@ -175,32 +129,27 @@ std::string GrmChart(const GeneralizedRegretResult& r, bool nats, double left, d
   if (nats)
     for (const GeneralizedRegretStep& s : r.steps) y_max = std::max(y_max, s.grm);
   std::string svg = "<g class=\"grm-strip\">\n";
-  svg += Text({left, top + 11}, "t2", nats ? "GRM per step (nats)" : "GRM per step");
+  svg += SvgText(Class("t2"), {left, top + 11}, nats ? "GRM per step (nats)" : "GRM per step");
   const double base = top + 30 + kChartBarsPx;
   const double slot = width / std::max<std::size_t>(1, r.steps.size());
-  svg += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#555555\"/>\n",
-                     SvgNumber(left), SvgNumber(base), SvgNumber(left + width), SvgNumber(base));
+  svg += SvgLine("", {left, base}, {left + width, base}, "stroke=\"#555555\"");
   for (std::size_t t = 0; t < r.steps.size(); ++t) {
     const GeneralizedRegretStep& s = r.steps[t];
     const double h = std::clamp(s.grm / y_max, 0.0, 1.0) * kChartBarsPx;
     const double x = left + slot * t + 0.2 * slot;
     // An out-of-support step: its whole column hatched behind the bar.
     if (s.out_of_support)
-      svg += fmt::format(
-          "<rect class=\"out-of-support\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" "
-          "fill=\"url(#oos-hatch)\"/>\n",
-          SvgNumber(x), SvgNumber(base - kChartBarsPx), SvgNumber(0.6 * slot),
-          SvgNumber(kChartBarsPx));
-    svg += fmt::format(
-        "<rect class=\"grm-bar{}\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\" "
-        "stroke=\"#555555\" stroke-width=\"0.5\"/>\n",
-        s.out_of_support ? " out-of-support" : "", SvgNumber(x), SvgNumber(base - h),
-        SvgNumber(0.6 * slot), SvgNumber(h),
-        s.out_of_support ? kGrey.Hex() : ProbabilityColor(s.grm / y_max).Hex());
-    svg += Text({x + 0.3 * slot, (s.out_of_support ? base - kChartBarsPx : base - h) - 3}, "lb",
-                s.out_of_support ? fmt::format("{:.2f} out", s.grm) : fmt::format("{:.2f}", s.grm),
-                "middle");
-    svg += Text({x + 0.3 * slot, base + 12}, "lb", fmt::format("t={}", t + 1), "middle");
+      svg += SvgRect(Class("out-of-support"), x, base - kChartBarsPx, 0.6 * slot, kChartBarsPx,
+                     "fill=\"url(#oos-hatch)\"");
+    svg += SvgRect(
+        Class(s.out_of_support ? "grm-bar out-of-support" : "grm-bar"), x, base - h, 0.6 * slot, h,
+        fmt::format("fill=\"{}\" stroke=\"#555555\" stroke-width=\"0.5\"",
+                    s.out_of_support ? kGrey.Hex() : ProbabilityColor(s.grm / y_max).Hex()));
+    svg += SvgText(
+        Class("lb"), {x + 0.3 * slot, (s.out_of_support ? base - kChartBarsPx : base - h) - 3},
+        s.out_of_support ? fmt::format("{:.2f} out", s.grm) : fmt::format("{:.2f}", s.grm),
+        "middle");
+    svg += SvgText(Class("lb"), {x + 0.3 * slot, base + 12}, fmt::format("t={}", t + 1), "middle");
   }
   return svg + "</g>\n";
 }
@@ -216,33 +165,32 @@ std::string Panel(const SocialNavPanel& panel, std::size_t index, double left, d
   const std::vector<Point2>& human = d.human_positions_m;
   double x_min, x_max, y_min, y_max;
   SceneBounds(w, OwnPaths(d), &x_min, &x_max, &y_min, &y_max);
-  View v;
-  v.x_min_m = x_min;
-  v.y_max_m = y_max;
-  v.scale = options.pixels_per_m;
-  v.width_px = (x_max - x_min) * v.scale;
-  v.height_px = (y_max - y_min) * v.scale;
-  v.left_px = left + (panel_width - v.width_px) / 2;
-  v.top_px = kMarginPx + kTitleLinePx * kTitleLines + 6;
+  const double scale = options.pixels_per_m;
+  const double scene_width_px = (x_max - x_min) * scale;
+  const double scene_height_px = (y_max - y_min) * scale;
+  const PixelFrame v{.x_min_m = x_min,
+                     .y_max_m = y_max,
+                     .px_per_m = scale,
+                     .left_px = left + (panel_width - scene_width_px) / 2,
+                     .top_px = kMarginPx + kTitleLinePx * kTitleLines + 6};
 
   std::string svg = fmt::format("<g class=\"panel\" id=\"panel-{}\">\n<title>{}</title>\n", index,
                                 EscapeXml(d.id));
   const auto lines = TitleLines(d, r, panel.grm_in_nats);
   for (int i = 0; i < kTitleLines; ++i) {
     const bool warn = i == 3 && (r.any_out_of_support() || d.close_proximity);
-    svg += Text({left + kMarginPx, kMarginPx + 12 + kTitleLinePx * i},
-                i == 0 ? "t1"
-                : warn ? "warn"
-                       : "t2",
-                lines[i]);
+    svg += SvgText(Class(i == 0 ? "t1"
+                         : warn ? "warn"
+                                : "t2"),
+                   {left + kMarginPx, kMarginPx + 12 + kTitleLinePx * i}, lines[i]);
   }
   svg += fmt::format(
       "<clipPath id=\"scene-clip-{}\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>"
-      "</clipPath>\n<rect class=\"scene-frame\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" "
-      "fill=\"#fbfbfb\" stroke=\"#cccccc\"/>\n",
-      index, SvgNumber(v.left_px), SvgNumber(v.top_px), SvgNumber(v.width_px),
-      SvgNumber(v.height_px), SvgNumber(v.left_px), SvgNumber(v.top_px), SvgNumber(v.width_px),
-      SvgNumber(v.height_px));
+      "</clipPath>\n",
+      index, SvgNumber(v.left_px), SvgNumber(v.top_px), SvgNumber(scene_width_px),
+      SvgNumber(scene_height_px));
+  svg += SvgRect(Class("scene-frame"), v.left_px, v.top_px, scene_width_px, scene_height_px,
+                 "fill=\"#fbfbfb\" stroke=\"#cccccc\"");
 
   // The planner's samples, faint, coloured by where their human goes.
   svg += fmt::format("<g class=\"samples\" clip-path=\"url(#scene-clip-{})\">\n", index);
@@ -254,9 +202,11 @@ std::string Panel(const SocialNavPanel& panel, std::size_t index, double left, d
       human_h[t] = samples.at(s, t, 1);
     }
     const HumanGoal g = w.ClassifyHumanGoal(human_h);
-    const std::string stroke = fmt::format(" stroke=\"{}\"", GoalColor(g).Hex());
-    svg += Path(v.Px(w.HumanPositions(human_h)), "sample-human goal-" + GoalName(g), stroke);
-    svg += Path(v.Px(w.RobotPositions(robot_h)), "sample-robot goal-" + GoalName(g), stroke);
+    const std::string stroke = fmt::format("stroke=\"{}\"", GoalColor(g).Hex());
+    svg += SvgPath(Class("sample-human goal-" + GoalName(g)), v.Px(w.HumanPositions(human_h)),
+                   false, stroke);
+    svg += SvgPath(Class("sample-robot goal-" + GoalName(g)), v.Px(w.RobotPositions(robot_h)),
+                   false, stroke);
   }
   svg += "</g>\n";
 
@@ -270,53 +220,55 @@ std::string Panel(const SocialNavPanel& panel, std::size_t index, double left, d
         "<path class=\"human-goal\" d=\"M{} {}l8 8m0-8l-8 8\" stroke=\"{}\" "
         "stroke-width=\"2.5\"/>\n",
         SvgNumber(p.x_m - 4), SvgNumber(p.y_m - 4), c.Hex());
-    svg += Text({p.x_m + 8, p.y_m + 14}, "lb", "H " + GoalName(static_cast<HumanGoal>(g)));
+    svg +=
+        SvgText(Class("lb"), {p.x_m + 8, p.y_m + 14}, "H " + GoalName(static_cast<HumanGoal>(g)));
   }
   for (int g = 0; g < socialnav::kNumRobotGoals; ++g) {
     const Point2 p = v.Px(o.robot_goals[g]);
     const bool primary = g == d.context.robot_goal;
-    svg += fmt::format(
-        "<rect class=\"robot-goal{}\" x=\"{}\" y=\"{}\" width=\"12\" height=\"12\" fill=\"{}\" "
-        "stroke=\"#1f77b4\" stroke-width=\"2\"/>\n",
-        primary ? " primary" : " backup", SvgNumber(p.x_m - 6), SvgNumber(p.y_m - 6),
-        primary ? kRobotBlue.Hex() : "#ffffff");
-    svg += Text({p.x_m, p.y_m - 10}, "lb",
-                fmt::format("goal {}{}", g, primary ? " (g\u1d3f)" : " (backup)"), "middle");
+    svg += SvgRect(Class(primary ? "robot-goal primary" : "robot-goal backup"), p.x_m - 6,
+                   p.y_m - 6, 12, 12,
+                   fmt::format("fill=\"{}\" stroke=\"#1f77b4\" stroke-width=\"2\"",
+                               primary ? kRobotBlue.Hex() : "#ffffff"));
+    svg += SvgText(Class("lb"), {p.x_m, p.y_m - 10},
+                   fmt::format("goal {}{}", g, primary ? " (g\u1d3f)" : " (backup)"), "middle");
   }
   const Point2 rs = v.Px(o.robot_start.position()), hs = v.Px(o.human_start.position());
-  svg += Circle(rs, 6, "robot-start", "fill=\"#1f77b4\"");
-  svg += Text({rs.x_m, rs.y_m + 18}, "lb", "robot", "middle");
-  svg += fmt::format(
-      "<rect class=\"human-start\" x=\"{}\" y=\"{}\" width=\"11\" height=\"11\" "
-      "fill=\"#222222\"/>\n",
-      SvgNumber(hs.x_m - 5.5), SvgNumber(hs.y_m - 5.5));
-  svg += Text({hs.x_m, hs.y_m + 18}, "lb", "human", "middle");
+  svg += SvgCircle(Class("robot-start"), rs, 6, "fill=\"#1f77b4\"");
+  svg += SvgText(Class("lb"), {rs.x_m, rs.y_m + 18}, "robot", "middle");
+  svg += SvgRect(Class("human-start"), hs.x_m - 5.5, hs.y_m - 5.5, 11, 11, "fill=\"#222222\"");
+  svg += SvgText(Class("lb"), {hs.x_m, hs.y_m + 18}, "human", "middle");
   svg += "</g>\n";
 
   // What happened: the observed human and the executed plan, step by step.
-  svg += Path(v.Px(human), "observed-human", "");
-  svg += Path(v.Px(robot), "executed-robot", "");
-  for (const Point2& p : human) svg += Circle(v.Px(p), 3.2, "human-step", "fill=\"#222222\"");
-  for (const Point2& p : robot) svg += Circle(v.Px(p), 3.2, "robot-step", "fill=\"#1f77b4\"");
+  svg += SvgPath(Class("observed-human"), v.Px(human));
+  svg += SvgPath(Class("executed-robot"), v.Px(robot));
+  for (const Point2& p : human)
+    svg += SvgCircle(Class("human-step"), v.Px(p), 3.2, "fill=\"#222222\"");
+  for (const Point2& p : robot)
+    svg += SvgCircle(Class("robot-step"), v.Px(p), 3.2, "fill=\"#1f77b4\"");
 
-  // The closest approach.
-  const Approach a = ClosestApproach(robot, human);
-  const Point2 ar = v.Px(a.robot), ah = v.Px(a.human);
+  // The closest approach (kinematics.h: the agents move linearly between steps).
+  const socialnav::NearestApproach a = socialnav::FindNearestApproach(robot, human);
+  const std::size_t next = std::min(a.step + 1, robot.size() - 1);
+  const Point2 ar = v.Px(Lerp(robot[a.step], robot[next], a.fraction));
+  const Point2 ah = v.Px(Lerp(human[a.step], human[next], a.fraction));
   const std::string colour = d.close_proximity ? kCloseRed.Hex() : kGrey.Hex();
   svg +=
       fmt::format("<g class=\"{}\">\n", d.close_proximity ? "close-proximity" : "closest-approach");
-  svg += fmt::format(
-      "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" stroke-width=\"1.5\" "
-      "stroke-dasharray=\"4 2\"/>\n",
-      SvgNumber(ar.x_m), SvgNumber(ar.y_m), SvgNumber(ah.x_m), SvgNumber(ah.y_m), colour);
+  svg +=
+      SvgLine("", ar, ah,
+              fmt::format("stroke=\"{}\" stroke-width=\"1.5\" stroke-dasharray=\"4 2\"", colour));
   if (d.close_proximity)
-    svg += Circle(ar, o.proximity_radius_m * v.scale, "proximity-ring",
+    svg +=
+        SvgCircle(Class("proximity-ring"), ar, v.Length(o.proximity_radius_m),
                   "fill=\"#d62728\" fill-opacity=\"0.08\" stroke=\"#d62728\" stroke-width=\"1.5\"");
-  svg += Text({(ar.x_m + ah.x_m) / 2 + 6, (ar.y_m + ah.y_m) / 2 - 4},
-              d.close_proximity ? "warn" : "lb", fmt::format("{:.2f} m", a.distance_m));
+  svg += SvgText(Class(d.close_proximity ? "warn" : "lb"),
+                 {(ar.x_m + ah.x_m) / 2 + 6, (ar.y_m + ah.y_m) / 2 - 4},
+                 fmt::format("{:.2f} m", a.distance_m));
   svg += "</g>\n";
 
-  const double chart_top = v.top_px + v.height_px + 8;
+  const double chart_top = v.top_px + scene_height_px + 8;
   svg += GrmChart(r, panel.grm_in_nats, left + kMarginPx, chart_top, panel_width - 2 * kMarginPx);
   *height = chart_top + kChartHeightPx;
   return svg + "</g>\n";
@@ -329,11 +281,10 @@ std::string Legend(double top, double width, double* height) {
   auto swatch = [&](const std::string& colour, double stroke_width, const std::string& label) {
     const double item_px = 32 + 5.8 * static_cast<double>(label.size());
     if (x > kMarginPx && x + item_px > width) x = kMarginPx, y += kLegendRowPx;
-    svg += fmt::format(
-        "<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" stroke-width=\"{}\"/>\n",
-        SvgNumber(x), SvgNumber(y + 9), SvgNumber(x + 18), SvgNumber(y + 9), colour,
-        SvgNumber(stroke_width));
-    svg += Text({x + 22, y + 13}, "lb", label);
+    svg +=
+        SvgLine("", {x, y + 9}, {x + 18, y + 9},
+                fmt::format("stroke=\"{}\" stroke-width=\"{}\"", colour, SvgNumber(stroke_width)));
+    svg += SvgText(Class("lb"), {x + 22, y + 13}, label);
     x += item_px;
   };
   swatch(kRobotBlue.Hex(), 3.2, "executed robot plan");

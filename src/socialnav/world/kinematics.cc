@@ -177,12 +177,12 @@ std::vector<double> RolloutHeadings(const AgentModel& model, const Pose2& start,
   return headings;
 }
 
-double MinDistance(std::span<const Point2> a, std::span<const Point2> b) {
+NearestApproach FindNearestApproach(std::span<const Point2> a, std::span<const Point2> b) {
   if (a.size() != b.size() || a.empty())
     ThrowInvalid("MinDistance: a.size() = {}, b.size() = {}: must be equal and >= 1", a.size(),
                  b.size());
   auto rel = [&](std::size_t i) { return Point2{a[i].x_m - b[i].x_m, a[i].y_m - b[i].y_m}; };
-  double best = std::hypot(rel(0).x_m, rel(0).y_m);
+  NearestApproach best{std::hypot(rel(0).x_m, rel(0).y_m), 0, 0.0};
   for (std::size_t i = 0; i + 1 < a.size(); ++i) {
     // r(s) = r0 + s (r1 - r0), s in [0, 1]: |r(s)|² is minimal at
     // s* = clamp(-r0·d / |d|², 0, 1).
@@ -190,9 +190,14 @@ double MinDistance(std::span<const Point2> a, std::span<const Point2> b) {
     const double dx = r1.x_m - r0.x_m, dy = r1.y_m - r0.y_m;
     const double dd = dx * dx + dy * dy;
     const double s = dd > 0.0 ? std::clamp(-(r0.x_m * dx + r0.y_m * dy) / dd, 0.0, 1.0) : 0.0;
-    best = std::min(best, std::hypot(r0.x_m + s * dx, r0.y_m + s * dy));
+    const double d = std::hypot(r0.x_m + s * dx, r0.y_m + s * dy);
+    if (d < best.distance_m) best = {d, i, s};
   }
   return best;
+}
+
+double MinDistance(std::span<const Point2> a, std::span<const Point2> b) {
+  return FindNearestApproach(a, b).distance_m;
 }
 
 double MinDistanceTo(std::span<const Point2> path, Point2 p) {

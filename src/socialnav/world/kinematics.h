@@ -17,6 +17,7 @@
 //    heading "between consecutive positions" of the hardware log (tracks/).
 #pragma once
 
+#include <cstddef>
 #include <span>
 #include <string>
 #include <string_view>
@@ -125,6 +126,17 @@ std::vector<double> RolloutHeadings(const AgentModel& model, const Pose2& start,
 /// the chord stands in for the arc (at 1 m/s, 1 rad/s, dt 0.5 s the arc's
 /// sagitta is 3 cm).
 double MinDistance(std::span<const Point2> a, std::span<const Point2> b);
+
+/// Where MinDistance is reached: `distance_m` is MinDistance(a, b), at the
+/// fraction `fraction` in [0, 1] of the way from step `step` to step + 1
+/// (fraction 0 at step 0 when the agents are nearest at the start); the
+/// first such place on ties. Throws as MinDistance.
+struct NearestApproach {
+  double distance_m = 0.0;
+  std::size_t step = 0;
+  double fraction = 0.0;
+};
+NearestApproach FindNearestApproach(std::span<const Point2> a, std::span<const Point2> b);
 
 /// The minimum distance, m, from the polyline `path` (size >= 1; throws
 /// InvalidInput when empty) to the fixed point `p`.

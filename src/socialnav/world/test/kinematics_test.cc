@@ -208,6 +208,31 @@ TEST(MinDistanceTest, FindsTheClosestApproachBetweenStepTimes) {
   EXPECT_EQ(MinDistance(c, c), 0.0);
 }
 
+TEST(MinDistanceTest, FindNearestApproachSaysWhereBetweenWhichSteps) {
+  // The crossing above: nearest halfway from step 0 to step 1.
+  const std::vector<Point2> a{{0, 0}, {2, 0}};
+  const std::vector<Point2> b{{2, 1}, {0, 1}};
+  const NearestApproach n = FindNearestApproach(a, b);
+  EXPECT_EQ(n.distance_m, MinDistance(a, b));
+  EXPECT_EQ(n.step, 0u);
+  EXPECT_DOUBLE_EQ(n.fraction, 0.5);
+  // Moving apart: at the start (step 0, fraction 0), not at a later tie.
+  const std::vector<Point2> c{{0, 0}, {-1, 0}, {-2, 0}};
+  const std::vector<Point2> d{{3, 4}, {4, 4}, {5, 4}};
+  const NearestApproach m = FindNearestApproach(c, d);
+  EXPECT_EQ(m.distance_m, 5.0);
+  EXPECT_EQ(m.step, 0u);
+  EXPECT_EQ(m.fraction, 0.0);
+  // Approaching over the second step: nearest at its end.
+  const std::vector<Point2> e{{0, 0}, {1, 0}, {2, 0}};
+  const std::vector<Point2> f{{5, 0}, {5, 0}, {5, 0}};
+  const NearestApproach k = FindNearestApproach(e, f);
+  EXPECT_EQ(k.distance_m, 3.0);
+  EXPECT_EQ(k.step, 1u);
+  EXPECT_EQ(k.fraction, 1.0);
+  EXPECT_THAT(ErrorOf([] { FindNearestApproach({}, {}); }), HasSubstr("must be equal and >= 1"));
+}
+
 TEST(MinDistanceTest, RejectsMismatchedOrEmptyInput) {
   const std::vector<Point2> a{{0, 0}, {2, 0}};
   const std::vector<Point2> b{{0, 0}};
