@@ -1,8 +1,9 @@
-# The driving pages: replan pages and scene renders (render), the dataset
+# The driving pages: replan pages and scene renders (render.h: replan_view,
+# frame_writer, scene_page; render_internal.h between them), the dataset
 # report (dataset_report) and the case-study page (casestudy_report), drawn
 # with the domain-free canvas of report/.
 hindsight_module(NAME driving_report
-  SOURCES render.cc casestudy_report.cc dataset_report.cc
+  SOURCES replan_view.cc frame_writer.cc scene_page.cc casestudy_report.cc dataset_report.cc
   DEPS hindsight::report hindsight::scoring hindsight::log hindsight::geometry hindsight::metrics
        hindsight::io nlohmann_json::nlohmann_json
   TESTS test/render_test.cc test/casestudy_report_test.cc test/dataset_report_test.cc

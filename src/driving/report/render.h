@@ -100,10 +100,6 @@ std::optional<std::size_t> FindReplanAtStep(const Deployment& d, std::int64_t st
 /// earlier step), in ascending order; fewer when the scene has fewer replans.
 std::vector<std::int64_t> NearestReplanSteps(const Deployment& d, std::int64_t step, int count);
 
-/// Indices of the `count` replans with the highest GRM (descending, ties to
-/// the earlier replan); all of them when there are fewer.
-std::vector<std::size_t> TopGrmReplans(std::span<const ReplanReplay> replay, int count);
-
 /// One replan as a standalone SVG document: the map fitted by FitView above a
 /// text panel (scene, step, time, GRM, RM, r_exec, r_best, p_exec, p_best,
 /// ADE, closest approaches) and a legend of the colour scale. `origin` (the
@@ -112,7 +108,8 @@ std::vector<std::size_t> TopGrmReplans(std::span<const ReplanReplay> replay, int
 std::string RenderReplanSvg(const Deployment& d, std::size_t replan, const RenderOptions& options,
                             const std::string& origin = "");
 
-/// The options.strip_replans replans with the highest GRM (TopGrmReplans),
+/// The options.strip_replans replans with the highest GRM (TopGrmReplans,
+/// driving/scoring/scene_grm.h),
 /// side by side in one SVG document, the highest first, all at the same scale
 /// and view size. Throws as RenderReplanSvg, and InvalidInput when the scene
 /// has no replans.

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "driving/example/example_dataset.h"
+#include "driving/scoring/scene_grm.h"
 #include "report/svg.h"
 #include "report/test/xml_check.h"
 
@@ -102,17 +103,6 @@ TEST(ReplanLookupTest, FindsStepsAndTheNearestOnes) {
   EXPECT_EQ(NearestReplanSteps(d, 5, 2), (std::vector<std::int64_t>{0, 5}));
   EXPECT_EQ(NearestReplanSteps(d, 1000, 5), (std::vector<std::int64_t>{0, 5, 10}));
   EXPECT_TRUE(NearestReplanSteps(d, 3, 0).empty());
-}
-
-TEST(TopGrmReplansTest, HighestFirstTiesToTheEarlierReplan) {
-  std::vector<ReplanReplay> r(4);
-  r[0].regret.grm = 0.1;
-  r[1].regret.grm = 0.3;
-  r[2].regret.grm = 0.1;
-  r[3].regret.grm = 0.2;
-  EXPECT_EQ(TopGrmReplans(r, 3), (std::vector<std::size_t>{1, 3, 0}));
-  EXPECT_EQ(TopGrmReplans(r, 10), (std::vector<std::size_t>{1, 3, 0, 2}));
-  EXPECT_TRUE(TopGrmReplans({}, 3).empty());
 }
 
 // Hand-worked: candidate 0 of the first replan has the ego (4.5 x 1.9 m) at
