@@ -1,4 +1,6 @@
-// The perception study's figure (RenderPerceptionFigure, perception_study.h).
+// The perception study's figure (figure.h).
+#include "perception/figure.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 #include <vector>
 
 #include "core/error.h"
-#include "perception/study.h"
 #include "report/canvas.h"
 #include "report/svg.h"
 

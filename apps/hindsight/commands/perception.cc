@@ -16,6 +16,7 @@
 #include "driving/io/score_files.h"
 #include "generative/kde.h"
 #include "generative/sampler_registry.h"
+#include "perception/figure.h"
 #include "perception/study.h"
 
 namespace hindsight::cli {

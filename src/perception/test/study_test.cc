@@ -15,6 +15,7 @@
 #include "core/test/error_of.h"
 #include "driving/io/score_files.h"
 #include "generative/sampler_registry.h"
+#include "perception/figure.h"
 #include "perception/register.h"
 #include "socialnav/world/register.h"
 
