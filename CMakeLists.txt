@@ -64,7 +64,7 @@ include(cmake/HindsightModule.cmake)
 # new code goes). learned/torch is the LibTorch plugin: nothing links it, the
 # torch-free sides load it with dlopen.
 set(modules
-  core geometry metrics generative tracks report                      # foundations
+  core geometry metrics generative tracks storage report              # foundations
   driving/map driving/dynamics driving/log driving/reward driving/traffic
   driving/prediction driving/planning driving/scenarios driving/sim driving/scoring
   driving/io driving/example driving/report                           # the driving domain

@@ -22,10 +22,10 @@
 
 #include "core/error.h"
 #include "driving/io/deployment_json.h"
-#include "driving/io/json_guard.h"
 #include "driving/io/scene_sources.h"
 #include "driving/io/store.h"
 #include "python/src/common.h"
+#include "storage/json_guard.h"
 
 namespace hindsight::python {
 namespace {

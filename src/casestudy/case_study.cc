@@ -14,7 +14,6 @@
 #include <set>
 
 #include "casestudy/splits.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "driving/io/scene_sources.h"
@@ -30,6 +29,7 @@
 #include "learned/predictor/training.h"
 #include "metrics/mining.h"
 #include "metrics/score_table.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::casestudy {
 namespace {

@@ -1,7 +1,7 @@
 hindsight_module(NAME core
-  SOURCES atomic_file.cc parallel.cc progress.cc plugin.cc zip_check.cc
+  SOURCES parallel.cc progress.cc plugin.cc zip_check.cc
   DEPS fmt::fmt Threads::Threads ${CMAKE_DL_LIBS}
-  TESTS test/atomic_file_test.cc test/parallel_test.cc test/progress_test.cc test/types_test.cc test/random_test.cc
+  TESTS test/parallel_test.cc test/progress_test.cc test/types_test.cc test/random_test.cc
         test/zip_check_test.cc)
 # The LibTorch plugin's loader (plugin.h): the ABI string both sides compare,
 # and where this build puts the plugin (src/learned/torch/), so that programs

@@ -7,7 +7,6 @@
 #include <iostream>
 
 #include "apps/hindsight/cli.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/progress.h"
@@ -16,6 +15,7 @@
 #include "driving/io/import.h"
 #include "driving/io/store.h"
 #include "driving/reward/reward.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::cli {
 

@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/hindsight/cli.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "driving/io/scene_sources.h"
@@ -18,6 +17,7 @@
 #include "learned/predictor/dataset.h"
 #include "learned/predictor/evaluation.h"
 #include "learned/predictor/training.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::cli {
 namespace {

@@ -11,11 +11,11 @@
 #include <utility>
 
 #include "apps/hindsight/cli.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "driving/io/score_files.h"
 #include "generative/sampler_registry.h"
 #include "perception/study.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::cli {
 

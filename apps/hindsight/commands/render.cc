@@ -9,10 +9,10 @@
 #include <optional>
 
 #include "apps/hindsight/cli.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "driving/io/scene_sources.h"
 #include "driving/io/store.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::cli {
 namespace {

@@ -9,7 +9,6 @@
 
 #include "apps/hindsight/cli.h"
 #include "apps/hindsight/run.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/progress.h"
 #include "distributed/score_ranks.h"
@@ -19,6 +18,7 @@
 #include "driving/scoring/scorer.h"
 #include "metrics/failure_sets.h"
 #include "metrics/score_table.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::cli {
 namespace {

@@ -13,7 +13,6 @@
 #include <set>
 
 #include "apps/hindsight/cli.h"
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/progress.h"
@@ -23,6 +22,7 @@
 #include "socialnav/study/figure.h"
 #include "socialnav/study/scoring.h"
 #include "socialnav/study/store.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::cli {
 namespace {

@@ -18,10 +18,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "learned/predictor/test/test_data.h"
 #include "learned/predictor/training.h"
+#include "storage/atomic_file.h"
 
 extern char** environ;
 

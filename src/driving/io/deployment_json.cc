@@ -13,10 +13,10 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
-#include "driving/io/json_guard.h"
 #include "driving/io/scene_rules.h"
+#include "storage/atomic_file.h"
+#include "storage/json_guard.h"
 
 namespace hindsight {
 namespace {

@@ -13,10 +13,10 @@
 #include <set>
 #include <sstream>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
-#include "driving/io/json_guard.h"
 #include "driving/log/deployment.h"
+#include "storage/atomic_file.h"
+#include "storage/json_guard.h"
 
 namespace hindsight {
 namespace {

@@ -17,7 +17,7 @@
 
 #include "core/error.h"
 #include "driving/io/scene_rules.h"
-#include "driving/io/sqlite_error.h"
+#include "storage/sqlite_error.h"
 
 namespace hindsight {
 

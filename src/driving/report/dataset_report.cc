@@ -8,7 +8,6 @@
 #include <map>
 #include <set>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "driving/io/score_files.h"
 #include "driving/io/store.h"
@@ -16,6 +15,7 @@
 #include "report/chart.h"
 #include "report/html.h"
 #include "report/svg.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight {
 namespace {

@@ -10,7 +10,7 @@
 #                          private dependency
 hindsight_module(NAME torchplugin
   SOURCES net.cc training.cc learned_predictor.cc genplan_nets.cc vqvae.cc cvae.cc
-  DEPS hindsight::learned hindsight::learned_planners ${TORCH_LIBRARIES}
+  DEPS hindsight::storage hindsight::learned hindsight::learned_planners ${TORCH_LIBRARIES}
   TESTS test/net_test.cc test/training_test.cc test/learned_predictor_test.cc test/vqvae_test.cc
         test/cvae_test.cc test/model_file_damage_test.cc test/sampler_conformance_test.cc
   TEST_DEPS hindsight::sim hindsight::scenarios

@@ -12,9 +12,9 @@
 #include <map>
 #include <sstream>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/zip_check.h"
+#include "storage/atomic_file.h"
 
 // OpenBLAS's thread control, when the system BLAS is OpenBLAS (weak: absent
 // with another BLAS).

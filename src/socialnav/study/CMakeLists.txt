@@ -5,7 +5,7 @@
 # No LibTorch: the planner is any JointSampler made by spec.
 hindsight_module(NAME socialnav_study
   SOURCES planner.cc format.cc store.cc deployments.cc scoring.cc figure.cc
-  DEPS hindsight::socialnav hindsight::generative hindsight::tracks hindsight::io hindsight::report
+  DEPS hindsight::socialnav hindsight::generative hindsight::tracks hindsight::storage hindsight::io hindsight::report
        nlohmann_json::nlohmann_json SQLite::SQLite3 fmt::fmt
   TESTS test/planner_test.cc test/format_test.cc test/store_test.cc test/deployments_test.cc
         test/scoring_test.cc test/figure_test.cc

@@ -9,10 +9,10 @@
 #include <span>
 
 #include "core/error.h"
-#include "driving/io/json_guard.h"
 #include "driving/log/deployment.h"
 #include "socialnav/study/names.h"
 #include "socialnav/world/kinematics.h"
+#include "storage/json_guard.h"
 
 namespace hindsight::socialnav::study {
 namespace {

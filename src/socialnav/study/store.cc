@@ -7,7 +7,7 @@
 #include <system_error>
 
 #include "core/error.h"
-#include "driving/io/sqlite_error.h"
+#include "storage/sqlite_error.h"
 
 namespace hindsight::socialnav::study {
 namespace {

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "core/atomic_file.h"
 #include "core/error.h"
 #include "learned/predictor/test/test_data.h"
 #include "learned/torch/net.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::learned {
 namespace {

@@ -1,4 +1,4 @@
-#include "driving/io/sqlite_error.h"
+#include "storage/sqlite_error.h"
 
 #include <sqlite3.h>
 

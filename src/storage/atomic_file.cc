@@ -1,4 +1,4 @@
-#include "core/atomic_file.h"
+#include "storage/atomic_file.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -92,6 +92,12 @@ void AtomicFileWriter::Commit() { buffer_->Commit(); }
 void WriteFileAtomically(const std::string& path, std::string_view text) {
   AtomicFileWriter out(path);
   out.stream().write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.Commit();
+}
+
+void WriteFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  AtomicFileWriter out(path);
+  write(out.stream());
   out.Commit();
 }
 

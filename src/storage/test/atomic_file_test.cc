@@ -1,4 +1,4 @@
-#include "core/atomic_file.h"
+#include "storage/atomic_file.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>

@@ -1,4 +1,4 @@
-#include "driving/io/json_guard.h"
+#include "storage/json_guard.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -6,6 +6,7 @@
 // writer of the same path (RemoveStaleTemporaries).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -43,6 +44,12 @@ class AtomicFileWriter {
 /// Writes `text` to `path` atomically (an AtomicFileWriter). Throws IoError
 /// naming the path when it cannot be written or renamed.
 void WriteFileAtomically(const std::string& path, std::string_view text);
+
+/// Writes what `write` puts on the stream to `path` atomically: the text
+/// outputs that are made piece by piece (one line per scene), without holding
+/// them whole. An exception from `write` leaves `path` as it was. Throws
+/// IoError naming the path when it cannot be written or renamed.
+void WriteFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 /// Removes the temporary files "<path>.tmp.<pid>" of writers of `path` that
 /// no longer run (no process <pid>: killed before their rename), e.g. the
