@@ -43,7 +43,7 @@ const std::string& BenchStore() {
     auto store = DeploymentStore::Open(p, DeploymentStore::Mode::kCreate);
     const ExampleOptions o = BenchOptions();
     for (int i = 0; i < o.scenes; ++i)
-      if (!store.HasScene(ExampleSceneId(i))) store.PutScene(MakeExampleScene(o, i));
+      if (!store.Has(ExampleSceneId(i))) store.Put(MakeExampleScene(o, i));
     return p;
   }();
   return path;

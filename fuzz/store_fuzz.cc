@@ -16,9 +16,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto& path = file.Write(data, size);
   fuzz::Accepts([&] {
     const DeploymentStore store = DeploymentStore::Open(path, DeploymentStore::Mode::kReadOnly);
-    for (const std::string& id : store.SceneIds()) {
+    for (const std::string& id : store.Ids()) {
       fuzz::Accepts([&] {
-        const std::string once = WriteDeploymentJson(store.GetScene(id));
+        const std::string once = WriteDeploymentJson(store.Get(id));
         fuzz::ExpectSame(WriteDeploymentJson(ParseDeploymentJson(once, "again.json")), once,
                          "store -> export -> import -> export");
       });

@@ -673,17 +673,17 @@ class Store {
   void Close() { store_.reset(); }
 
   Scene At(py::ssize_t i) {
-    const auto n = static_cast<py::ssize_t>(get().NumScenes());
+    const auto n = static_cast<py::ssize_t>(get().Count());
     if (i < 0) i += n;
     if (i < 0 || i >= n)
       throw py::index_error(fmt::format("{}: scene index out of range ({} scenes)", path_, n));
-    return {std::make_shared<const Deployment>(get().GetSceneAt(static_cast<std::size_t>(i))),
+    return {std::make_shared<const Deployment>(get().GetAt(static_cast<std::size_t>(i))),
             path_};
   }
   Scene ById(const std::string& id) {
-    if (!get().HasScene(id))
+    if (!get().Has(id))
       throw py::key_error(fmt::format("{}: no scene \"{}\" in the store", path_, id));
-    return {std::make_shared<const Deployment>(get().GetScene(id)), path_};
+    return {std::make_shared<const Deployment>(get().Get(id)), path_};
   }
 
  private:
@@ -732,19 +732,19 @@ void Put(DeploymentStore& store, const std::vector<Scene>& scenes, bool replace)
   CheckUniqueIds(scenes, store.path());
   if (!replace)  // refuse before anything is written
     for (const Scene& s : scenes)
-      if (store.HasScene(s.d->scene))
+      if (store.Has(s.d->scene))
         ThrowInvalid("{}: scene \"{}\" is already stored (pass replace=True to replace it)",
                      store.path(), s.d->scene);
   // The GIL stays held: a DeploymentStore serves one thread at a time, and
   // Python threads may share a Store.
-  for (const Scene& s : scenes) store.PutScene(*s.d, replace);
+  for (const Scene& s : scenes) store.Put(*s.d, replace);
 }
 
 void BindStore(py::module_& m) {
   py::class_<StoreIterator>(m, "_StoreIterator")
       .def("__iter__", [](StoreIterator& it) -> StoreIterator& { return it; })
       .def("__next__", [](StoreIterator& it) {
-        if (it.next >= it.store->get().NumScenes()) throw py::stop_iteration();
+        if (it.next >= it.store->get().Count()) throw py::stop_iteration();
         return it.store->At(static_cast<py::ssize_t>(it.next++));
       });
 
@@ -760,16 +760,16 @@ void BindStore(py::module_& m) {
       .def_property_readonly("path", &Store::path)
       .def_property_readonly("mode", &Store::mode)
       .def_property_readonly("closed", &Store::closed)
-      .def("__len__", [](Store& s) { return s.get().NumScenes(); })
+      .def("__len__", [](Store& s) { return s.get().Count(); })
       .def(
-          "ids", [](Store& s) { return s.get().SceneIds(); }, "Scene ids in insertion order.")
-      .def("__contains__", [](Store& s, const std::string& id) { return s.get().HasScene(id); })
+          "ids", [](Store& s) { return s.get().Ids(); }, "Scene ids in insertion order.")
+      .def("__contains__", [](Store& s, const std::string& id) { return s.get().Has(id); })
       .def("__getitem__", &Store::At, py::arg("index"))
       .def("__getitem__", &Store::ById, py::arg("id"))
       .def("__getitem__",
            [](Store& s, const py::slice& slice) {
              py::size_t start = 0, stop = 0, step = 0, length = 0;
-             if (!slice.compute(s.get().NumScenes(), &start, &stop, &step, &length))
+             if (!slice.compute(s.get().Count(), &start, &stop, &step, &length))
                throw py::error_already_set();
              py::list out;
              for (py::size_t i = 0; i < length; ++i)
@@ -805,7 +805,7 @@ void BindStore(py::module_& m) {
       .def("__repr__", [](Store& s) {
         if (s.closed()) return fmt::format("<hindsight.Store \"{}\" (closed)>", s.path());
         return fmt::format("<hindsight.Store \"{}\": {} scenes, mode \"{}\">", s.path(),
-                           s.get().NumScenes(), s.mode());
+                           s.get().Count(), s.mode());
       });
 }
 

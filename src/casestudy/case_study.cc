@@ -123,7 +123,7 @@ int Deploy(const SuiteOptions& suite, const PredictorFactory& factory, int threa
            const std::string& label) {
   auto store = DeploymentStore::Open(store_path, DeploymentStore::Mode::kCreate);
   std::set<std::string> have;
-  for (const std::string& id : store.SceneIds()) have.insert(id);
+  for (const std::string& id : store.Ids()) have.insert(id);
   bool missing = false;
   for (int i = 0; i < suite.scenes && !missing; ++i) {
     const std::string id = ScenarioId(SuiteTemplate(suite.suite, i), i);
@@ -135,7 +135,7 @@ int Deploy(const SuiteOptions& suite, const PredictorFactory& factory, int threa
   const SuiteSummary s = SimulateSuite(
       suite, SimulationOptions{}, factory, threads,
       [&](const std::string& id) { return (!only.empty() && !only.count(id)) || have.count(id); },
-      [&](SimulationResult&& r) { store.PutScene(r.log); }, &progress);
+      [&](SimulationResult&& r) { store.Put(r.log); }, &progress);
   progress.Finish();
   return s.simulated;
 }
@@ -365,7 +365,7 @@ Tail MeasureTail(const std::string& store_path, const std::string& scores_csv, d
   Tail t;
   t.threshold = threshold;
   for (std::size_t i = 0; i < table.scenes.size(); ++i) {
-    const Deployment d = store.GetScene(table.scenes[i]);
+    const Deployment d = store.Get(table.scenes[i]);
     const bool collided = ClosedLoopValue(d, "frames_in_collision") > 0;
     const bool high = table.at(i, static_cast<std::size_t>(grm)) > threshold;
     ++t.scenes;
@@ -588,9 +588,9 @@ CaseStudyResult RunCaseStudy(const std::string& base_model, const std::string& d
       const std::string store_path =
           path(fmt::format("redeploy/{}-r{}.db", m.name, cells[i].replicate));
       auto store = DeploymentStore::Open(store_path, DeploymentStore::Mode::kReadOnly);
-      for (const std::string& id : store.SceneIds()) {
+      for (const std::string& id : store.Ids()) {
         if (!heldout.count(id)) continue;
-        const Deployment d = store.GetScene(id);
+        const Deployment d = store.Get(id);
         const SceneScores s = ScoreDeployment(d, so, store_path);
         SceneRow row;
         row.model = m.name;

@@ -67,12 +67,12 @@ void AddExampleCommand(CLI::App& app) {
         const int n = std::min(chunk, opt.scenes - first);
         std::vector<std::optional<Deployment>> batch(n);
         std::vector<char> present(n);  // the store connection is not shared across threads
-        for (int i = 0; i < n; ++i) present[i] = store.HasScene(ExampleSceneId(first + i));
+        for (int i = 0; i < n; ++i) present[i] = store.Has(ExampleSceneId(first + i));
         ParallelFor(n, threads, [&](std::size_t i, int) {
           if (!present[i]) batch[i] = MakeExampleScene(opt, first + static_cast<int>(i));
         });
         for (auto& d : batch) {
-          if (d && store.PutSceneIfAbsent(*d))  // another example run may have stored it since
+          if (d && store.PutIfAbsent(*d))  // another example run may have stored it since
             ++written;
           else
             ++skipped;
@@ -141,11 +141,11 @@ void AddExportCommand(CLI::App& app) {
   cmd->add_option("--scene", args->scenes, "Only these scene ids (repeatable)");
   cmd->callback([args] {
     const auto store = DeploymentStore::Open(args->store, DeploymentStore::Mode::kReadOnly);
-    std::vector<std::string> ids = args->scenes.empty() ? store.SceneIds() : args->scenes;
+    std::vector<std::string> ids = args->scenes.empty() ? store.Ids() : args->scenes;
     for (const auto& id : ids)
-      if (!store.HasScene(id)) ThrowInvalid("export: {}: no scene \"{}\"", args->store, id);
+      if (!store.Has(id)) ThrowInvalid("export: {}: no scene \"{}\"", args->store, id);
     if (args->out == "-") {
-      for (const auto& id : ids) WriteDeploymentJsonLine(store.GetScene(id), std::cout);
+      for (const auto& id : ids) WriteDeploymentJsonLine(store.Get(id), std::cout);
       std::cout.flush();
       return;
     }
@@ -156,13 +156,13 @@ void AddExportCommand(CLI::App& app) {
             "use a .jsonl file or --scene ID",
             args->out, ids.size());
       }
-      const Deployment d = store.GetScene(ids[0]);
+      const Deployment d = store.Get(ids[0]);
       WriteDeploymentFile(args->out, std::span(&d, 1));
     } else {
       AtomicFileWriter out(args->out);
       Progress progress("export", ids.size(), "scenes");
       for (const auto& id : ids) {
-        WriteDeploymentJsonLine(store.GetScene(id), out.stream());
+        WriteDeploymentJsonLine(store.Get(id), out.stream());
         progress.Advance();
       }
       progress.Finish();
@@ -182,7 +182,7 @@ void AddCheckCommand(CLI::App& app) {
   cmd->add_option("store", *store_path, "The store")->required();
   cmd->callback([store_path] {
     const auto store = DeploymentStore::Open(*store_path, DeploymentStore::Mode::kReadOnly);
-    Progress progress("check", store.NumScenes(), "scenes");
+    Progress progress("check", store.Count(), "scenes");
     const StoreCheck c = store.Check([&] { progress.Advance(); });
     progress.Finish();
     for (const std::string& p : c.problems)

@@ -49,8 +49,8 @@ Deployment LoadScene(const std::string& input, const std::string& id) {
   std::vector<std::string> known;
   if (store) {
     const auto s = DeploymentStore::Open(input, DeploymentStore::Mode::kReadOnly);
-    if (s.HasScene(id)) return s.GetScene(id);
-    known = s.SceneIds();
+    if (s.Has(id)) return s.Get(id);
+    known = s.Ids();
   } else {
     auto source = OpenSceneSource({input});
     for (std::size_t i = 0; i < source->size(); ++i) {

@@ -108,7 +108,7 @@ void AddSimulateCommand(CLI::App& app) {
     std::map<std::string, bool> have;  // the store's scene ids
     if (ranks.rank() == 0) {
       store.emplace(DeploymentStore::Open(args->out, DeploymentStore::Mode::kCreate));
-      for (const std::string& id : store->SceneIds()) have[id] = true;
+      for (const std::string& id : store->Ids()) have[id] = true;
     }
     // A resumed run must continue the same experiment: the scenes already there
     // must have been simulated with this predictor, behaviour, replicate, ego
@@ -128,7 +128,7 @@ void AddSimulateCommand(CLI::App& app) {
       for (int i = 0; i < args->suite.scenes; ++i) {
         const Scenario s = MakeScenario(args->suite, i);
         if (!have.count(s.id)) continue;
-        const Deployment d = store->GetScene(s.id);
+        const Deployment d = store->Get(s.id);
         std::string stored_list, wanted_list;
         bool same = true;
         for (const auto& [key, value] : wanted) {
@@ -165,7 +165,7 @@ void AddSimulateCommand(CLI::App& app) {
     const SuiteSummary s = SimulateSuiteAcrossRanks(
         args->suite, args->sim, factory, args->threads, skip,
         [&](Deployment&& log) {
-          store->PutScene(log, /*replace=*/have.count(log.scene) > 0);
+          store->Put(log, /*replace=*/have.count(log.scene) > 0);
           auto& t = by_template[ProvenanceOf(log, "template")];
           t.resize(5, 0.0);
           t[0] += 1;

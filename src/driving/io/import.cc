@@ -43,9 +43,9 @@ ImportSummary WriteImport(const ImportPlan& plan, const std::string& store_path,
                                           : "no more scenes");
       ++next;
       if (replace) {
-        (store.HasScene(d.scene) ? summary.replaced : summary.added) += 1;
-        store.PutScene(d, /*replace=*/true);
-      } else if (store.PutSceneIfAbsent(d)) {  // race-free next to another import
+        (store.Has(d.scene) ? summary.replaced : summary.added) += 1;
+        store.Put(d, /*replace=*/true);
+      } else if (store.PutIfAbsent(d)) {  // race-free next to another import
         ++summary.added;
       } else {
         ++summary.skipped;

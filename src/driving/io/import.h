@@ -52,7 +52,7 @@ ImportPlan CheckImportInputs(const std::vector<std::string>& inputs, const Scene
 /// Pass 2: opens (creating when missing) the store at `store_path` and writes
 /// the plan's scenes in order, one transaction each: an id already stored is
 /// skipped, or with `replace` overwritten in place. `progress` (may be null)
-/// advances once per scene. Throws like DeploymentStore::Open / PutScene, and
+/// advances once per scene. Throws like DeploymentStore::Open / Put, and
 /// IoError when an input no longer holds the scenes the plan found in it
 /// (it changed between the passes); scenes written before a failure stay.
 ImportSummary WriteImport(const ImportPlan& plan, const std::string& store_path, bool replace,

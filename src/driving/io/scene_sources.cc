@@ -43,7 +43,7 @@ class MultiSource : public SceneSource {
     if (!conn) {
       conn = std::make_unique<DeploymentStore>(DeploymentStore::Open(store_paths_[e.store], mode_));
     }
-    return conn->GetScene(e.id);
+    return conn->Get(e.id);
   }
 
   explicit MultiSource(DeploymentStore::Mode mode) : mode_(mode) {}
@@ -52,11 +52,11 @@ class MultiSource : public SceneSource {
     const auto store = DeploymentStore::Open(path, mode_);
     const int s = static_cast<int>(store_paths_.size());
     store_paths_.push_back(path);
-    for (auto& id : store.SceneIds()) {
+    for (auto& id : store.Ids()) {
       NoteId(id, path);
       entries_.push_back({s, id, 0});
     }
-    const std::vector<double> costs = store.SceneCosts();
+    const std::vector<double> costs = store.Costs();
     costs_.insert(costs_.end(), costs.begin(), costs.end());
     AddName(path);
   }

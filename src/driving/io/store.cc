@@ -1,12 +1,9 @@
 #include "driving/io/store.h"
 
 #include <fmt/format.h>
-#include <sqlite3.h>
-#include <unistd.h>
 
 #include <array>
 #include <bit>
-#include <cctype>
 #include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -17,7 +14,6 @@
 
 #include "core/error.h"
 #include "driving/io/scene_rules.h"
-#include "storage/sqlite_error.h"
 
 namespace hindsight {
 
@@ -130,257 +126,31 @@ constexpr std::array<const char*, kNumStatements> kSql = {
     "FROM scenes s ORDER BY s.scene",
 };
 
+// The store's file format (storage/sqlite_database.h).
+const SqliteFileFormat kFileFormat{.kind = "hindsight store",
+                                   .format = kStoreFormat,
+                                   .deployment_format = kDeploymentFormat,
+                                   .schema = kSchema,
+                                   .upgrades = {kSceneInfoTable, kSceneDigestTable},
+                                   .page_size_bytes = kPageSizeBytes,
+                                   .synchronous_normal = true};
+
 }  // namespace
 
 struct DeploymentStore::Impl {
-  std::string path;
-  bool read_only = false;
+  SqliteDatabase db;
   bool has_scene_info = false;    ///< false for a read-only store written before the table existed
   bool has_scene_digest = false;  ///< likewise
-  sqlite3* db = nullptr;
-  std::array<sqlite3_stmt*, kNumStatements> statements{};
 
-  ~Impl() {
-    for (sqlite3_stmt* s : statements) sqlite3_finalize(s);
-    sqlite3_close_v2(db);
-  }
-
-  // Throws the error of the last SQLite call as one line: a file that is not
-  // SQLite or is corrupt is InvalidInput (the content is bad), the rest IoError.
-  [[noreturn]] void Fail(int rc, std::string_view what) const {
-    if (rc == SQLITE_READONLY_ROLLBACK)
-      ThrowIo(
-          "{}: a write was interrupted (a killed import or simulate) and its journal ({}-journal) "
-          "must be rolled back, which needs write access to the store's file and folder",
-          path, path);
-    ThrowSqliteError(db, rc, path, what, "hindsight store");
-  }
-
-  void Exec(const char* sql, std::string_view what) const {
-    const int rc = sqlite3_exec(db, sql, nullptr, nullptr, nullptr);
-    if (rc != SQLITE_OK) Fail(rc, what);
-  }
-
-  // A prepared statement, reset and cleared for a new use; reset again when
-  // the use ends so that no statement keeps the file locked.
-  class Use {
-   public:
-    Use(const Impl& impl, StatementId id) : impl_(impl) {
-      sqlite3_stmt*& s = const_cast<Impl&>(impl).statements[id];
-      if (s == nullptr) {
-        const int rc =
-            sqlite3_prepare_v3(impl.db, kSql[id], -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr);
-        if (rc != SQLITE_OK) impl.Fail(rc, "preparing a statement");
-      }
-      stmt_ = s;
-    }
-    ~Use() {
-      sqlite3_reset(stmt_);
-      sqlite3_clear_bindings(stmt_);
-    }
-    Use(const Use&) = delete;
-    Use& operator=(const Use&) = delete;
-
-    void Bind(int i, std::int64_t v) { Check(sqlite3_bind_int64(stmt_, i, v)); }
-    void Bind(int i, double v) { Check(sqlite3_bind_double(stmt_, i, v)); }
-    void Bind(int i, const std::string& v) {
-      Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_STATIC));
-    }
-    void BindNull(int i) { Check(sqlite3_bind_null(stmt_, i)); }
-    template <typename T>
-    void BindArray(int i, const std::vector<T>& v) {
-      static_assert(std::is_trivially_copyable_v<T>);
-      if (v.empty()) {
-        Check(sqlite3_bind_zeroblob(stmt_, i, 0));
-      } else {
-        Check(sqlite3_bind_blob64(stmt_, i, v.data(), v.size() * sizeof(T), SQLITE_STATIC));
-      }
-    }
-
-    // Steps once; true when a row is ready.
-    bool Step() {
-      const int rc = sqlite3_step(stmt_);
-      if (rc == SQLITE_ROW) return true;
-      if (rc != SQLITE_DONE) impl_.Fail(rc, "reading or writing the store");
-      return false;
-    }
-    void Run() {
-      if (Step()) impl_.Fail(SQLITE_MISUSE, "running a statement that returned rows");
-    }
-
-    // Numeric columns must hold numbers: SQLite converts a TEXT value
-    // silently (a text dt_s read as 0), so a store edited by hand says so.
-    std::int64_t Int(int col) const {
-      if (sqlite3_column_type(stmt_, col) != SQLITE_INTEGER) NotANumber(col, "an integer");
-      return sqlite3_column_int64(stmt_, col);
-    }
-    // An INTEGER column that must fit an int (a count, an index).
-    int Int32(int col, const std::string& what) const {
-      const std::int64_t v = Int(col);
-      if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-        ThrowInvalid("{}: corrupt store ({}: {} = {} is out of range)", impl_.path, what,
-                     sqlite3_column_name(stmt_, col), v);
-      return static_cast<int>(v);
-    }
-    double Real(int col) const {
-      const int type = sqlite3_column_type(stmt_, col);
-      if (type != SQLITE_FLOAT && type != SQLITE_INTEGER) NotANumber(col, "a number");
-      return sqlite3_column_double(stmt_, col);
-    }
-    [[noreturn]] void NotANumber(int col, std::string_view what) const {
-      const int type = sqlite3_column_type(stmt_, col);
-      const char* kinds[] = {"", "INTEGER", "REAL", "TEXT", "BLOB", "NULL"};
-      ThrowInvalid(
-          "{}: corrupt store ({} is {}{}, not {})", impl_.path, sqlite3_column_name(stmt_, col),
-          type >= 1 && type <= 5 ? kinds[type] : "?",
-          type == SQLITE_TEXT
-              ? fmt::format(" '{}'", reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col)))
-              : std::string(),
-          what);
-    }
-    bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
-    // A TEXT column; NULL (possible in a file written by something else) means
-    // the store is corrupt. Test IsNull first where NULL is allowed.
-    std::string Text(int col, std::string_view what) const {
-      const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col));
-      if (p == nullptr)
-        ThrowInvalid("{}: corrupt store ({}{}{} is NULL)", impl_.path, what,
-                     what.empty() ? "" : ": ", sqlite3_column_name(stmt_, col));
-      return std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)));
-    }
-    // Copies a BLOB of `count` values of T into *out (resized); a negative
-    // count or a BLOB of another size means the store is corrupt. Compared by
-    // division, so no count can overflow the byte size.
-    template <typename T>
-    void Array(int col, std::int64_t count, std::vector<T>* out, const std::string& what) const {
-      static_assert(std::is_trivially_copyable_v<T>);
-      const void* data = sqlite3_column_blob(stmt_, col);  // before column_bytes
-      const std::int64_t bytes = sqlite3_column_bytes(stmt_, col);
-      constexpr auto kSize = static_cast<std::int64_t>(sizeof(T));
-      if (count < 0 || bytes % kSize != 0 || bytes / kSize != count)
-        ThrowInvalid("{}: corrupt store ({}: {} bytes for {} values of {} bytes)", impl_.path, what,
-                     bytes, count, sizeof(T));
-      out->resize(static_cast<std::size_t>(count));
-      if (bytes > 0) std::memcpy(out->data(), data, static_cast<std::size_t>(bytes));
-    }
-
-   private:
-    void Check(int rc) const {
-      if (rc != SQLITE_OK) impl_.Fail(rc, "binding a value");
-    }
-    const Impl& impl_;
-    sqlite3_stmt* stmt_ = nullptr;
-  };
-
-  // BEGIN ... COMMIT, rolled back when left by an exception.
-  class Transaction {
-   public:
-    Transaction(const Impl& impl, const char* begin) : impl_(impl) {
-      impl.Exec(begin, "beginning a transaction");
-    }
-    ~Transaction() {
-      if (!done_) sqlite3_exec(impl_.db, "ROLLBACK", nullptr, nullptr, nullptr);
-    }
-    void Commit() {
-      impl_.Exec("COMMIT", "committing");
-      done_ = true;
-    }
-
-   private:
-    const Impl& impl_;
-    bool done_ = false;
-  };
-
-  void CheckIsStore() const;
-  bool HasTable(const char* name) const {
-    sqlite3_stmt* s = nullptr;
-    int rc = sqlite3_prepare_v2(
-        db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1", -1, &s, nullptr);
-    if (rc != SQLITE_OK) Fail(rc, "reading the schema");
-    sqlite3_bind_text(s, 1, name, -1, SQLITE_STATIC);
-    rc = sqlite3_step(s);
-    sqlite3_finalize(s);
-    if (rc != SQLITE_ROW && rc != SQLITE_DONE) Fail(rc, "reading the schema");
-    return rc == SQLITE_ROW;
-  }
-  std::optional<std::string> MetaValue(const char* key, bool* is_null) const;
+  const std::string& path() const { return db.path(); }
   std::optional<std::int64_t> FindScene(const std::string& id, Deployment* header) const;
   Deployment ReadScene(const std::string& id) const;
   void WriteScene(const Deployment& d, std::int64_t scene) const;
 };
 
-// One value of the meta table, nullopt when the row is absent; a NULL value
-// is "" with *is_null set.
-std::optional<std::string> DeploymentStore::Impl::MetaValue(const char* key, bool* is_null) const {
-  sqlite3_stmt* s = nullptr;
-  int rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = ?1", -1, &s, nullptr);
-  if (rc != SQLITE_OK) {
-    if ((rc & 0xff) == SQLITE_ERROR)
-      ThrowInvalid("{}: not a hindsight store (no meta table)", path);
-    Fail(rc, "reading the meta table");
-  }
-  sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
-  rc = sqlite3_step(s);
-  std::optional<std::string> value;
-  *is_null = false;
-  if (rc == SQLITE_ROW) {
-    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
-    *is_null = text == nullptr;
-    value.emplace(text == nullptr ? "" : text,
-                  static_cast<std::size_t>(sqlite3_column_bytes(s, 0)));
-  }
-  sqlite3_finalize(s);
-  if (rc != SQLITE_ROW && rc != SQLITE_DONE) Fail(rc, "reading the meta table");
-  return value;
-}
-
-void DeploymentStore::Impl::CheckIsStore() const {
-  bool is_null = false;
-  const std::optional<std::string> format = MetaValue("format", &is_null);
-  if (!format) ThrowInvalid("{}: not a hindsight store (no 'format' row in meta)", path);
-  if (is_null) ThrowInvalid("{}: not a hindsight store (meta 'format' is NULL)", path);
-  if (*format != kStoreFormat)
-    ThrowInvalid("{}: not a hindsight store (format = '{}', expected '{}')", path, *format,
-                 kStoreFormat);
-
-  // A store written by a newer hindsight: its scenes are in a format this
-  // build does not know, and appending to it would mix two versions.
-  if (const auto scenes = MetaValue("deployment_format", &is_null);
-      scenes && (is_null || *scenes != kDeploymentFormat))
-    ThrowInvalid(
-        "{}: its scenes are '{}', this hindsight reads and writes '{}' (a newer version wrote "
-        "the store?)",
-        path, is_null ? "NULL" : *scenes, kDeploymentFormat);
-  sqlite3_stmt* s = nullptr;
-  int rc = 0;
-  rc = sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &s, nullptr);
-  std::int64_t user_version = 0;
-  if (rc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) user_version = sqlite3_column_int64(s, 0);
-  sqlite3_finalize(s);
-  if (user_version != 0)
-    ThrowInvalid(
-        "{}: user_version = {}: this hindsight writes 0 (a newer version, or another program, "
-        "wrote the store)",
-        path, user_version);
-
-  // A truncated file: the header promises more pages than the file holds.
-  std::int64_t page_count = 0, page_size = 0;
-  for (auto [pragma, out] :
-       {std::pair{"PRAGMA page_count", &page_count}, std::pair{"PRAGMA page_size", &page_size}}) {
-    rc = sqlite3_prepare_v2(db, pragma, -1, &s, nullptr);
-    if (rc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) *out = sqlite3_column_int64(s, 0);
-    sqlite3_finalize(s);
-  }
-  std::error_code ec;
-  const auto file_bytes = std::filesystem::file_size(path, ec);
-  if (!ec && static_cast<std::int64_t>(file_bytes) < page_count * page_size)
-    ThrowInvalid("{}: corrupt store (truncated: {} bytes, the header says {} pages of {} bytes)",
-                 path, file_bytes, page_count, page_size);
-}
-
 std::optional<std::int64_t> DeploymentStore::Impl::FindScene(const std::string& id,
                                                              Deployment* header) const {
-  Use q(*this, kFindScene);
+  SqliteQuery q(db, kSql[kFindScene]);
   q.Bind(1, id);
   if (!q.Step()) return std::nullopt;
   if (header != nullptr) {
@@ -393,18 +163,18 @@ std::optional<std::int64_t> DeploymentStore::Impl::FindScene(const std::string& 
 }
 
 Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
-  Transaction read(*this, "BEGIN");  // one consistent snapshot of the scene
+  SqliteTransaction read(db, "BEGIN");  // one consistent snapshot of the scene
   Deployment d;
   const auto scene = FindScene(id, &d);
-  if (!scene) ThrowInvalid("{}: no scene \"{}\" in the store", path, id);
+  if (!scene) ThrowInvalid("{}: no scene \"{}\" in the store", path(), id);
   const std::string what = fmt::format("scene \"{}\"", id);
   {
-    Use q(*this, kSelectParams);
+    SqliteQuery q(db, kSql[kSelectParams]);
     q.Bind(1, *scene);
     while (q.Step()) d.reward.params.emplace_back(q.Text(0, what + " reward params"), q.Real(1));
   }
   {
-    Use q(*this, kSelectLanes);
+    SqliteQuery q(db, kSql[kSelectLanes]);
     q.Bind(1, *scene);
     while (q.Step()) {
       Lane& lane = d.map.lanes.emplace_back();
@@ -417,10 +187,10 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
       const auto successors =
           nlohmann::json::parse(q.Text(4, lane_what), nullptr, /*allow_exceptions=*/false);
       if (!successors.is_array())
-        ThrowInvalid("{}: corrupt store ({}: successors is not a JSON array)", path, lane_what);
+        ThrowInvalid("{}: corrupt store ({}: successors is not a JSON array)", path(), lane_what);
       for (const auto& s : successors) {
         if (!s.is_string())
-          ThrowInvalid("{}: corrupt store ({}: successors holds {}, not a lane id)", path,
+          ThrowInvalid("{}: corrupt store ({}: successors holds {}, not a lane id)", path(),
                        lane_what, s.dump());
         lane.successors.push_back(s.get<std::string>());
       }
@@ -429,7 +199,7 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
     }
   }
   {
-    Use q(*this, kSelectAgents);
+    SqliteQuery q(db, kSql[kSelectAgents]);
     q.Bind(1, *scene);
     while (q.Step()) {
       Agent& a = d.agents.emplace_back();
@@ -442,7 +212,7 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
     }
   }
   {
-    Use q(*this, kSelectReplans);
+    SqliteQuery q(db, kSql[kSelectReplans]);
     q.Bind(1, *scene);
     while (q.Step()) {
       Replan& r = d.replans.emplace_back();
@@ -455,12 +225,12 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
     }
   }
   {
-    Use q(*this, kSelectPredictions);
+    SqliteQuery q(db, kSql[kSelectPredictions]);
     q.Bind(1, *scene);
     while (q.Step()) {
       const std::int64_t replan = q.Int(0);
       if (replan < 0 || replan >= static_cast<std::int64_t>(d.replans.size()))
-        ThrowInvalid("{}: corrupt store ({}: prediction for replan {})", path, what, replan);
+        ThrowInvalid("{}: corrupt store ({}: prediction for replan {})", path(), what, replan);
       HumanPrediction& p = d.replans[replan].predictions.emplace_back();
       p.agent = q.Int32(1, what + " predictions");
       p.num_modes = q.Int32(2, what + " predictions");
@@ -470,7 +240,7 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
     }
   }
   if (has_scene_info) {
-    Use q(*this, kSelectInfo);
+    SqliteQuery q(db, kSql[kSelectInfo]);
     q.Bind(1, *scene);
     while (q.Step()) {
       std::string name = q.Text(0, what + " scene_info");
@@ -481,14 +251,14 @@ Deployment DeploymentStore::Impl::ReadScene(const std::string& id) const {
     }
   }
   read.Commit();
-  ValidateScene(d, path);
+  ValidateScene(d, path());
   return d;
 }
 
 void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) const {
   std::int64_t info = 0;
   for (const auto& [name, value] : d.closed_loop) {
-    Use q(*this, kInsertInfo);
+    SqliteQuery q(db, kSql[kInsertInfo]);
     q.Bind(1, scene);
     q.Bind(2, info++);
     q.Bind(3, name);
@@ -497,7 +267,7 @@ void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) 
     q.Run();
   }
   for (const auto& [key, value] : d.provenance) {
-    Use q(*this, kInsertInfo);
+    SqliteQuery q(db, kSql[kInsertInfo]);
     q.Bind(1, scene);
     q.Bind(2, info++);
     q.Bind(3, key);
@@ -506,7 +276,7 @@ void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) 
     q.Run();
   }
   for (std::size_t i = 0; i < d.reward.params.size(); ++i) {
-    Use q(*this, kInsertParam);
+    SqliteQuery q(db, kSql[kInsertParam]);
     q.Bind(1, scene);
     q.Bind(2, static_cast<std::int64_t>(i));
     q.Bind(3, d.reward.params[i].first);
@@ -516,7 +286,7 @@ void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) 
   for (std::size_t i = 0; i < d.map.lanes.size(); ++i) {
     const Lane& lane = d.map.lanes[i];
     const std::string successors = nlohmann::json(lane.successors).dump();
-    Use q(*this, kInsertLane);
+    SqliteQuery q(db, kSql[kInsertLane]);
     q.Bind(1, scene);
     q.Bind(2, static_cast<std::int64_t>(i));
     q.Bind(3, lane.id);
@@ -531,7 +301,7 @@ void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) 
   }
   for (std::size_t i = 0; i < d.agents.size(); ++i) {
     const Agent& a = d.agents[i];
-    Use q(*this, kInsertAgent);
+    SqliteQuery q(db, kSql[kInsertAgent]);
     q.Bind(1, scene);
     q.Bind(2, static_cast<std::int64_t>(i));
     q.Bind(3, a.id);
@@ -547,7 +317,7 @@ void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) 
   for (std::size_t i = 0; i < d.replans.size(); ++i) {
     const Replan& r = d.replans[i];
     {
-      Use q(*this, kInsertReplan);
+      SqliteQuery q(db, kSql[kInsertReplan]);
       q.Bind(1, scene);
       q.Bind(2, static_cast<std::int64_t>(i));
       q.Bind(3, r.step);
@@ -566,7 +336,7 @@ void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) 
     }
     for (std::size_t j = 0; j < r.predictions.size(); ++j) {
       const HumanPrediction& p = r.predictions[j];
-      Use q(*this, kInsertPrediction);
+      SqliteQuery q(db, kSql[kInsertPrediction]);
       q.Bind(1, scene);
       q.Bind(2, static_cast<std::int64_t>(i));
       q.Bind(3, static_cast<std::int64_t>(j));
@@ -581,23 +351,6 @@ void DeploymentStore::Impl::WriteScene(const Deployment& d, std::int64_t scene) 
 }
 
 namespace {
-
-// A writer killed inside a transaction leaves a hot journal, which only a
-// connection that may write rolls back: a read-only one fails with
-// SQLITE_READONLY_ROLLBACK. So a reader first lets a short-lived read-write
-// connection roll it back (its first read does), where the file is
-// writable; where it is not, the read-only open reports it (Impl::Fail).
-void RollBackHotJournal(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::file_size(path + "-journal", ec) == 0 || ec) return;
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr) ==
-      SQLITE_OK) {
-    sqlite3_busy_timeout(db, 10000);
-    sqlite3_exec(db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
-  }
-  sqlite3_close(db);
-}
 
 // A 64-bit digest of everything a scene holds, field by field in the order
 // of the structs in driving/log/deployment.h and driving/map/road_map.h (a field added there
@@ -701,92 +454,9 @@ std::int64_t SceneDigest(const Deployment& d) {
 }  // namespace
 
 DeploymentStore DeploymentStore::Open(const std::filesystem::path& path, Mode mode) {
-  auto impl = std::make_unique<Impl>();
-  impl->path = path.string();
-  impl->read_only = mode == Mode::kReadOnly || mode == Mode::kImmutable;
-  std::error_code ec;
-  if (mode != Mode::kCreate && !std::filesystem::exists(path, ec))
-    ThrowIo("{}: no such store file", impl->path);
-  if (std::filesystem::is_directory(path, ec))
-    ThrowIo("{}: is a directory, not a store file", impl->path);
-  if (mode == Mode::kCreate && !std::filesystem::exists(path, ec)) {
-    const std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
-    if (!std::filesystem::is_directory(folder, ec))
-      ThrowIo("{}: cannot create the store: there is no folder {}", impl->path, folder.string());
-    if (::access(folder.c_str(), W_OK) != 0)
-      ThrowIo("{}: cannot create the store in {} ({})", impl->path, folder.string(),
-              std::strerror(errno));
-  }
-  if (impl->read_only) RollBackHotJournal(impl->path);
-  const bool creating = mode == Mode::kCreate && !std::filesystem::exists(path, ec);
-  try {
-    return OpenWith(std::move(impl), mode);
-  } catch (const Error&) {
-    // A store this call was to create and could not (a full disk): no
-    // empty file is left behind to be taken for a store.
-    std::error_code ignored;
-    if (creating && std::filesystem::file_size(path, ignored) == 0) {
-      std::filesystem::remove(path, ignored);
-      std::filesystem::remove(path.string() + "-journal", ignored);
-    }
-    throw;
-  }
-}
-
-DeploymentStore DeploymentStore::OpenWith(std::unique_ptr<Impl> impl, Mode mode) {
-  int flags = SQLITE_OPEN_NOMUTEX;
-  flags |= impl->read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
-  if (mode == Mode::kCreate) flags |= SQLITE_OPEN_CREATE;
-  std::string name = impl->path;
-  if (mode == Mode::kImmutable) {  // no locks, no journal: a URI with every odd byte escaped
-    flags |= SQLITE_OPEN_URI;
-    name = "file:";
-    for (const unsigned char c : impl->path) {
-      if (std::isalnum(c) || c == '/' || c == '.' || c == '-' || c == '_')
-        name += static_cast<char>(c);
-      else
-        name += fmt::format("%{:02X}", c);
-    }
-    name += "?immutable=1";
-  }
-  const int rc = sqlite3_open_v2(name.c_str(), &impl->db, flags, nullptr);
-  if (rc != SQLITE_OK) impl->Fail(rc, "opening");
-  sqlite3_extended_result_codes(impl->db, 1);
-  sqlite3_busy_timeout(impl->db, 10000);  // wait for another connection's write
-
-  if (mode == Mode::kCreate) {
-    // page_size must be set before the first table exists (no effect on a
-    // store that exists). The count and the schema share one write
-    // transaction: two processes creating one store at once (two imports)
-    // create it once.
-    impl->Exec(fmt::format("PRAGMA page_size = {}", kPageSizeBytes).c_str(), "creating");
-    impl->Exec("PRAGMA journal_mode = DELETE", "creating");
-    Impl::Transaction create(*impl, "BEGIN IMMEDIATE");
-    sqlite3_stmt* s = nullptr;
-    std::int64_t num_objects = -1;
-    const int prc =
-        sqlite3_prepare_v2(impl->db, "SELECT count(*) FROM sqlite_master", -1, &s, nullptr);
-    if (prc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) num_objects = sqlite3_column_int64(s, 0);
-    sqlite3_finalize(s);
-    if (prc != SQLITE_OK) impl->Fail(prc, "opening");
-    if (num_objects == 0) {
-      impl->Exec(kSchema, "creating the schema");
-      impl->Exec(fmt::format("INSERT INTO meta VALUES ('format', '{}'), "
-                             "('deployment_format', '{}')",
-                             kStoreFormat, kDeploymentFormat)
-                     .c_str(),
-                 "creating the schema");
-    }
-    create.Commit();
-  }
-  impl->CheckIsStore();
-  if (!impl->read_only) {
-    impl->Exec("PRAGMA synchronous = NORMAL", "opening");
-    impl->Exec(kSceneInfoTable, "opening");
-    impl->Exec(kSceneDigestTable, "opening");
-  }
-  impl->has_scene_info = impl->HasTable("scene_info");
-  impl->has_scene_digest = impl->HasTable("scene_digest");
+  auto impl = std::make_unique<Impl>(SqliteDatabase::Open(path, mode, kFileFormat));
+  impl->has_scene_info = impl->db.HasTable("scene_info");
+  impl->has_scene_digest = impl->db.HasTable("scene_digest");
   return DeploymentStore(std::move(impl));
 }
 
@@ -795,71 +465,71 @@ DeploymentStore::DeploymentStore(DeploymentStore&&) noexcept = default;
 DeploymentStore& DeploymentStore::operator=(DeploymentStore&&) noexcept = default;
 DeploymentStore::~DeploymentStore() = default;
 
-const std::string& DeploymentStore::path() const { return impl_->path; }
+const std::string& DeploymentStore::path() const { return impl_->path(); }
 
-std::size_t DeploymentStore::NumScenes() const {
-  Impl::Use q(*impl_, kCountScenes);
+std::size_t DeploymentStore::Count() const {
+  SqliteQuery q(impl_->db, kSql[kCountScenes]);
   return q.Step() ? static_cast<std::size_t>(q.Int(0)) : 0;
 }
 
-std::vector<double> DeploymentStore::SceneCosts() const {
-  Impl::Use q(*impl_, kSceneCosts);
+std::vector<double> DeploymentStore::Costs() const {
+  SqliteQuery q(impl_->db, kSql[kSceneCosts]);
   std::vector<double> costs;
   while (q.Step()) costs.push_back(static_cast<double>(q.Int(0)));
   return costs;
 }
 
-std::vector<std::string> DeploymentStore::SceneIds() const {
-  Impl::Use q(*impl_, kListIds);
+std::vector<std::string> DeploymentStore::Ids() const {
+  SqliteQuery q(impl_->db, kSql[kListIds]);
   std::vector<std::string> ids;
   while (q.Step()) ids.push_back(q.Text(0, "scenes"));
   return ids;
 }
 
-bool DeploymentStore::HasScene(const std::string& id) const {
+bool DeploymentStore::Has(const std::string& id) const {
   return impl_->FindScene(id, nullptr).has_value();
 }
 
-void DeploymentStore::PutScene(const Deployment& d, bool replace) {
-  Put(d, replace, /*skip_if_stored=*/false);
+void DeploymentStore::Put(const Deployment& d, bool replace) {
+  Write(d, replace, /*skip_if_stored=*/false);
 }
 
-bool DeploymentStore::PutSceneIfAbsent(const Deployment& d) {
-  return Put(d, /*replace=*/false, /*skip_if_stored=*/true);
+bool DeploymentStore::PutIfAbsent(const Deployment& d) {
+  return Write(d, /*replace=*/false, /*skip_if_stored=*/true);
 }
 
-bool DeploymentStore::Put(const Deployment& d, bool replace, bool skip_if_stored) {
-  if (impl_->read_only)
-    ThrowIo("{}: cannot store scene \"{}\": the store is open read-only", impl_->path, d.scene);
-  ValidateScene(d, impl_->path);
-  Impl::Transaction write(*impl_, "BEGIN IMMEDIATE");
+bool DeploymentStore::Write(const Deployment& d, bool replace, bool skip_if_stored) {
+  if (impl_->db.read_only())
+    ThrowIo("{}: cannot store scene \"{}\": the store is open read-only", impl_->path(), d.scene);
+  ValidateScene(d, impl_->path());
+  SqliteTransaction write(impl_->db, "BEGIN IMMEDIATE");
   std::optional<std::int64_t> scene = impl_->FindScene(d.scene, nullptr);
   if (scene && skip_if_stored) return false;  // the transaction rolls back, writing nothing
   if (scene && !replace)
     ThrowInvalid("{}: scene \"{}\" is already stored (store it with --replace to overwrite)",
-                 impl_->path, d.scene);
+                 impl_->path(), d.scene);
   if (scene) {
     for (const char* table : kChildTables)
-      impl_->Exec(fmt::format("DELETE FROM {} WHERE scene = {}", table, *scene).c_str(),
-                  "replacing a scene");
-    Impl::Use q(*impl_, kUpdateScene);
+      impl_->db.Exec(fmt::format("DELETE FROM {} WHERE scene = {}", table, *scene),
+                     "replacing a scene");
+    SqliteQuery q(impl_->db, kSql[kUpdateScene]);
     q.Bind(1, *scene);
     q.Bind(2, d.dt_s);
     q.Bind(3, d.seed);
     q.Bind(4, d.reward.name);
     q.Run();
   } else {
-    Impl::Use q(*impl_, kInsertScene);
+    SqliteQuery q(impl_->db, kSql[kInsertScene]);
     q.Bind(1, d.scene);
     q.Bind(2, d.dt_s);
     q.Bind(3, d.seed);
     q.Bind(4, d.reward.name);
     q.Run();
-    scene = sqlite3_last_insert_rowid(impl_->db);
+    scene = impl_->db.LastInsertRowId();
   }
   impl_->WriteScene(d, *scene);
   {
-    Impl::Use q(*impl_, kInsertDigest);
+    SqliteQuery q(impl_->db, kSql[kInsertDigest]);
     q.Bind(1, *scene);
     q.Bind(2, SceneDigest(d));
     q.Run();
@@ -871,42 +541,33 @@ bool DeploymentStore::Put(const Deployment& d, bool replace, bool skip_if_stored
 StoreCheck DeploymentStore::Check(const std::function<void()>& scene_done) const {
   StoreCheck out;
   {  // SQLite's own check of the file: pages, indexes, free lists.
-    sqlite3_stmt* s = nullptr;
-    int rc = sqlite3_prepare_v2(impl_->db, "PRAGMA integrity_check(20)", -1, &s, nullptr);
-    if (rc != SQLITE_OK) impl_->Fail(rc, "checking integrity");
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
-      const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
-      std::string row = text == nullptr ? "" : text;
+    SqliteQuery q(impl_->db, "PRAGMA integrity_check(20)", "checking integrity");
+    while (q.Step()) {
+      std::string row = q.IsNull(0) ? "" : q.Text(0);
       // A row may hold several lines ("*** in database main ***\nPage 5: ...").
       for (std::size_t at; (at = row.find('\n')) != std::string::npos;) row.replace(at, 1, "; ");
       if (row != "ok") out.problems.push_back("SQLite integrity: " + row);
     }
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE) impl_->Fail(rc, "checking integrity");
   }
   for (const char* table : kChildTables) {  // rows of no scene
     if ((std::string_view(table) == "scene_info" && !impl_->has_scene_info) ||
         (std::string_view(table) == "scene_digest" && !impl_->has_scene_digest))
       continue;
-    sqlite3_stmt* s = nullptr;
-    const std::string sql =
-        fmt::format("SELECT count(*) FROM {} WHERE scene NOT IN (SELECT scene FROM scenes)", table);
-    int rc = sqlite3_prepare_v2(impl_->db, sql.c_str(), -1, &s, nullptr);
-    std::int64_t orphans = 0;
-    if (rc == SQLITE_OK && (rc = sqlite3_step(s)) == SQLITE_ROW)
-      orphans = sqlite3_column_int64(s, 0);
-    sqlite3_finalize(s);
-    if (rc != SQLITE_ROW) impl_->Fail(rc, "checking integrity");
+    SqliteQuery q(
+        impl_->db,
+        fmt::format("SELECT count(*) FROM {} WHERE scene NOT IN (SELECT scene FROM scenes)", table),
+        "checking integrity");
+    const std::int64_t orphans = q.Step() ? q.Int(0) : 0;
     if (orphans > 0)
       out.problems.push_back(fmt::format("{} rows of table {} belong to no scene", orphans, table));
   }
-  for (const std::string& id : SceneIds()) {
+  for (const std::string& id : Ids()) {
     ++out.scenes;
     try {
       const Deployment d = impl_->ReadScene(id);  // validated
       if (impl_->has_scene_digest) {
         const std::int64_t row = *impl_->FindScene(id, nullptr);
-        Impl::Use q(*impl_, kSelectDigest);
+        SqliteQuery q(impl_->db, kSql[kSelectDigest]);
         q.Bind(1, row);
         if (!q.Step()) {
           ++out.without_digest;
@@ -925,7 +586,7 @@ StoreCheck DeploymentStore::Check(const std::function<void()>& scene_done) const
       }
     } catch (const InvalidInput& e) {
       std::string what = e.what();  // without the store's path: the caller names it
-      if (what.starts_with(impl_->path + ": ")) what.erase(0, impl_->path.size() + 2);
+      if (what.starts_with(impl_->path() + ": ")) what.erase(0, impl_->path().size() + 2);
       out.problems.push_back(std::move(what));
     }
     if (scene_done) scene_done();
@@ -933,16 +594,16 @@ StoreCheck DeploymentStore::Check(const std::function<void()>& scene_done) const
   return out;
 }
 
-Deployment DeploymentStore::GetScene(const std::string& id) const { return impl_->ReadScene(id); }
+Deployment DeploymentStore::Get(const std::string& id) const { return impl_->ReadScene(id); }
 
-Deployment DeploymentStore::GetSceneAt(std::size_t ordinal) const {
+Deployment DeploymentStore::GetAt(std::size_t ordinal) const {
   std::string id;
   {
-    Impl::Use q(*impl_, kSceneAt);
+    SqliteQuery q(impl_->db, kSql[kSceneAt]);
     q.Bind(1, static_cast<std::int64_t>(ordinal));
     if (!q.Step())
-      ThrowInvalid("{}: no scene at ordinal {} (the store holds {})", impl_->path, ordinal,
-                   NumScenes());
+      ThrowInvalid("{}: no scene at ordinal {} (the store holds {})", impl_->path(), ordinal,
+                   Count());
     id = q.Text(0, "scenes");
   }
   return impl_->ReadScene(id);

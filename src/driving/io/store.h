@@ -23,8 +23,9 @@
 //                                             field, written with the scene (Check)
 // Child tables are keyed (scene, idx, ...) and ordered by idx.
 //
-// The file uses a rollback journal (not WAL), so opening read-only never
-// creates or modifies a file; readers run concurrently.
+// The file (open modes, format checks, transactions) is a SqliteDatabase
+// (storage/sqlite_database.h): a rollback journal (not WAL), so opening
+// read-only never creates or modifies a file; readers run concurrently.
 #pragma once
 
 #include <cstddef>
@@ -35,6 +36,7 @@
 #include <vector>
 
 #include "driving/log/deployment.h"
+#include "storage/sqlite_database.h"
 
 namespace hindsight {
 
@@ -54,24 +56,20 @@ struct StoreCheck {
 /// at once. Move-only.
 class DeploymentStore {
  public:
-  enum class Mode {
-    kReadOnly,   ///< the file must exist and be a store; nothing is ever written
-    kReadWrite,  ///< the file must exist and be a store
-    kCreate,     ///< create the file when missing (or empty), else open it read-write
-    /// kReadOnly, and the file is promised not to change while open: SQLite
-    /// takes no locks and reads no journal (SQLite's `immutable`), which is
-    /// how many processes on a shared file system (NFS, Lustre) read one
-    /// store safely. Never open a store this way while something writes it.
-    kImmutable,
-  };
+  /// The open modes of storage/sqlite_database.h: kReadOnly (the file must
+  /// exist and be a store; nothing is ever written), kReadWrite, kCreate
+  /// (create the file when missing or empty), kImmutable (read-only, no
+  /// locks: many processes on a shared file system; nothing may write it
+  /// meanwhile).
+  using Mode = OpenMode;
 
-  /// Opens the store at `path`. Throws IoError when the file is missing
-  /// (kReadOnly, kReadWrite) or cannot be opened, InvalidInput with
-  /// "<path>: not a hindsight store (<why>)" when it is not SQLite, lacks the
-  /// meta row or has another format, and "<path>: corrupt store (<why>)" when it
-  /// is truncated. kCreate without a folder to create it in, or in a folder
-  /// it may not write, is an IoError naming the folder; a store it was to
-  /// create and could not (a full disk) leaves no file behind.
+  /// Opens the store at `path` (SqliteDatabase::Open). Throws IoError when
+  /// the file is missing (all modes but kCreate) or cannot be opened,
+  /// InvalidInput with "<path>: not a hindsight store (<why>)" when it is not
+  /// SQLite, lacks the meta row, the row is NULL or of another format, and
+  /// "<path>: corrupt store (<why>)" when it is truncated. kCreate without a folder to create it
+  /// in, or in a folder it may not write, is an IoError naming the folder; a store it was to create
+  /// and could not (a full disk) leaves no file behind.
   static DeploymentStore Open(const std::filesystem::path& path, Mode mode);
 
   DeploymentStore(DeploymentStore&&) noexcept;
@@ -81,36 +79,39 @@ class DeploymentStore {
   /// The path as given to Open, used in messages.
   const std::string& path() const;
 
+  // The stores' shared API (socialnav/study/store.h has the same names):
+  // Count, Ids, Has, Put, Get, GetAt.
+
   /// Number of scenes.
-  std::size_t NumScenes() const;
+  std::size_t Count() const;
   /// Scene ids in insertion order.
-  std::vector<std::string> SceneIds() const;
-  /// The scoring cost of each scene in SceneIds order: candidates x steps
+  std::vector<std::string> Ids() const;
+  /// The scoring cost of each scene in Ids order: candidates x steps
   /// summed over its replans, times its non-ego agents (the reward
   /// evaluations `score` makes), from the row counts alone (no scene is read).
-  std::vector<double> SceneCosts() const;
+  std::vector<double> Costs() const;
   /// True when a scene with this id is stored.
-  bool HasScene(const std::string& id) const;
+  bool Has(const std::string& id) const;
 
   /// Stores one scene in one transaction: the whole scene lands or nothing
   /// does. Validates it first (ValidateScene, source = the store path).
   /// An id already stored is an InvalidInput unless `replace`, which swaps the
-  /// scene in place (it keeps its position in SceneIds). Throws IoError on a
+  /// scene in place (it keeps its position in Ids). Throws IoError on a
   /// read-only store or a SQLite failure.
-  void PutScene(const Deployment& d, bool replace = false);
-  /// PutScene unless a scene with this id is stored already, decided inside
+  void Put(const Deployment& d, bool replace = false);
+  /// Put unless a scene with this id is stored already, decided inside
   /// the write transaction: two writers racing on one id both succeed, one
   /// adding the scene and the other skipping it (a resumed import next to a
   /// running one). Returns whether this call added it.
-  bool PutSceneIfAbsent(const Deployment& d);
+  bool PutIfAbsent(const Deployment& d);
 
   /// Reads the scene with this id, validated. Throws InvalidInput when there
   /// is none or its content breaks a rule (corrupt store), IoError on a SQLite
   /// failure.
-  Deployment GetScene(const std::string& id) const;
-  /// Reads the scene at `ordinal` in SceneIds order; InvalidInput when
-  /// ordinal >= NumScenes().
-  Deployment GetSceneAt(std::size_t ordinal) const;
+  Deployment Get(const std::string& id) const;
+  /// Reads the scene at `ordinal` in Ids order; InvalidInput when
+  /// ordinal >= Count().
+  Deployment GetAt(std::size_t ordinal) const;
 
   /// Checks the whole store: SQLite's integrity_check, rows that belong to
   /// no scene, and every scene read back, re-validated and compared with the
@@ -123,10 +124,7 @@ class DeploymentStore {
  private:
   struct Impl;
   explicit DeploymentStore(std::unique_ptr<Impl> impl);
-  // Open's second half: opens the file SQLite-side, creates the schema when
-  // asked, checks it is a store.
-  static DeploymentStore OpenWith(std::unique_ptr<Impl> impl, Mode mode);
-  bool Put(const Deployment& d, bool replace, bool skip_if_stored);
+  bool Write(const Deployment& d, bool replace, bool skip_if_stored);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -647,7 +647,7 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
   const ScoreTable table = ReadScoreTable(scores);
   in.store_path = store.string();
   in.scores_path = scores.string();
-  const std::vector<std::string> ids = s.SceneIds();
+  const std::vector<std::string> ids = s.Ids();
   in.store_scenes = ids.size();
   const std::set<std::string> known(ids.begin(), ids.end());
   for (const std::string& id : table.scenes) in.scenes_not_in_store += known.contains(id) ? 0 : 1;
@@ -687,7 +687,7 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
       for (int k = 2; names.contains(name); ++k)
         name = ScenePageFileName(fmt::format("{}-{}", id, k));
       names.insert(name);
-      const Deployment d = s.GetScene(id);
+      const Deployment d = s.Get(id);
       const std::filesystem::path page = dir / name;
       WriteFileAtomically(page.string(), RenderSceneHtml(d, render, in.store_path));
       summary.scene_pages.push_back(page);

@@ -9,12 +9,14 @@
 #include "core/error.h"
 #include "core/test/error_of.h"
 #include "core/test/temp_dir_test_base.h"
+#include "storage/test/raw_sql.h"
 
 namespace hindsight {
 namespace {
 
 namespace fs = std::filesystem;
 using ::hindsight::testing::ErrorOf;
+using ::hindsight::testing::RawSql;
 using ::testing::HasSubstr;
 
 SqliteFileFormat TestFormat() {
@@ -27,18 +29,6 @@ SqliteFileFormat TestFormat() {
       "CREATE TABLE items (ordinal INTEGER PRIMARY KEY, id TEXT NOT NULL, x REAL, blob BLOB);";
   f.upgrades = {"CREATE TABLE IF NOT EXISTS later (a INTEGER)"};
   return f;
-}
-
-// Runs `sql` on the file with a plain SQLite connection (a file edited by hand).
-void RawSql(const fs::path& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* error = nullptr;
-  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error);
-  const std::string message = error == nullptr ? "" : error;
-  sqlite3_free(error);
-  sqlite3_close(db);
-  ASSERT_EQ(rc, SQLITE_OK) << message;
 }
 
 class SqliteDatabaseTest : public testing::TempDirTest {

@@ -51,7 +51,7 @@ class ImportTest : public testing::TempDirTest {
     return scenes;
   }
   std::vector<std::string> StoredIds() const {
-    return DeploymentStore::Open(store_, Mode::kReadOnly).SceneIds();
+    return DeploymentStore::Open(store_, Mode::kReadOnly).Ids();
   }
 
   std::string store_;
@@ -73,7 +73,7 @@ TEST_F(ImportTest, AddsEverySceneInInputOrderAndChecksEachWithItsOrigin) {
   EXPECT_EQ(s.replaced, 0u);
   EXPECT_THAT(origins, ElementsAre(a + ":1 s1", a + ":2 s2", b + " s0"));
   EXPECT_THAT(StoredIds(), ElementsAre("s1", "s2", "s0"));
-  EXPECT_EQ(DeploymentStore::Open(store_, Mode::kReadOnly).GetScene("s2"), SmallDeployment("s2"));
+  EXPECT_EQ(DeploymentStore::Open(store_, Mode::kReadOnly).Get("s2"), SmallDeployment("s2"));
 }
 
 TEST_F(ImportTest, PlanNamesTheLinesOfJsonLinesAfterBlankLines) {
@@ -125,7 +125,7 @@ TEST_F(ImportTest, RerunSkipsAndReplaceOverwritesWithRightCounts) {
   EXPECT_EQ(skip.added, 1u);
   EXPECT_EQ(skip.skipped, 2u);
   EXPECT_EQ(skip.replaced, 0u);
-  EXPECT_EQ(DeploymentStore::Open(store_, Mode::kReadOnly).GetScene("s2"), SmallDeployment("s2"));
+  EXPECT_EQ(DeploymentStore::Open(store_, Mode::kReadOnly).Get("s2"), SmallDeployment("s2"));
 
   std::vector<Deployment> more = changed;
   more.push_back(SmallDeployment("s4"));
@@ -136,7 +136,7 @@ TEST_F(ImportTest, RerunSkipsAndReplaceOverwritesWithRightCounts) {
   // Replaced scenes keep their place; every scene now holds the new content.
   EXPECT_THAT(StoredIds(), ElementsAre("s1", "s2", "s3", "s4"));
   const auto store = DeploymentStore::Open(store_, Mode::kReadOnly);
-  for (const Deployment& d : more) EXPECT_EQ(store.GetScene(d.scene), d);
+  for (const Deployment& d : more) EXPECT_EQ(store.Get(d.scene), d);
 }
 
 TEST_F(ImportTest, FailedCheckOrBadSceneLeavesTheStoreUntouched) {

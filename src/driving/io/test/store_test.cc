@@ -18,10 +18,14 @@
 #include "core/test/temp_dir_test_base.h"
 #include "driving/io/deployment_json.h"
 #include "driving/log/test/small_deployment.h"
+#include "storage/test/raw_sql.h"
+
 namespace hindsight {
 namespace {
 
 using testing::ErrorOf;
+using testing::RawSql;
+using testing::WithoutConstraints;
 
 using ::testing::HasSubstr;
 using testing::SmallDeployment;
@@ -42,16 +46,16 @@ TEST_F(StoreTest, PutThenGetReturnsAnEqualScene) {
   const Deployment d = SmallDeployment("s1");
   {
     auto store = DeploymentStore::Open(path_, Mode::kCreate);
-    store.PutScene(d);
+    store.Put(d);
   }
   const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
-  EXPECT_EQ(store.NumScenes(), 1u);
-  EXPECT_TRUE(store.HasScene("s1"));
-  EXPECT_FALSE(store.HasScene("s2"));
-  EXPECT_EQ(store.GetScene("s1"), d);
-  EXPECT_EQ(store.GetSceneAt(0), d);
-  EXPECT_THROW(store.GetSceneAt(1), InvalidInput);
-  EXPECT_THROW(store.GetScene("nope"), InvalidInput);
+  EXPECT_EQ(store.Count(), 1u);
+  EXPECT_TRUE(store.Has("s1"));
+  EXPECT_FALSE(store.Has("s2"));
+  EXPECT_EQ(store.Get("s1"), d);
+  EXPECT_EQ(store.GetAt(0), d);
+  EXPECT_THROW(store.GetAt(1), InvalidInput);
+  EXPECT_THROW(store.Get("nope"), InvalidInput);
 }
 
 TEST_F(StoreTest, KeepsClosedLoopMeasuresAndProvenanceInOrder) {
@@ -60,37 +64,37 @@ TEST_F(StoreTest, KeepsClosedLoopMeasuresAndProvenanceInOrder) {
   d.provenance = {{"simulator", "test"}, {"behavior", "deployment"}};
   {
     auto store = DeploymentStore::Open(path_, Mode::kCreate);
-    store.PutScene(d);
+    store.Put(d);
   }
   const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
-  EXPECT_EQ(store.GetScene(d.scene), d);
-  EXPECT_EQ(WriteDeploymentJson(store.GetScene(d.scene)), WriteDeploymentJson(d));
+  EXPECT_EQ(store.Get(d.scene), d);
+  EXPECT_EQ(WriteDeploymentJson(store.Get(d.scene)), WriteDeploymentJson(d));
 }
 
 TEST_F(StoreTest, ReadsAStoreWrittenBeforeSceneInfoExisted) {
   const Deployment d = SmallDeployment();
   {
     auto store = DeploymentStore::Open(path_, Mode::kCreate);
-    store.PutScene(d);
+    store.Put(d);
   }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(db, "DROP TABLE scene_info", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(db);
-  EXPECT_EQ(DeploymentStore::Open(path_, Mode::kReadOnly).GetScene(d.scene), d);
+  EXPECT_EQ(DeploymentStore::Open(path_, Mode::kReadOnly).Get(d.scene), d);
   // A writable open adds the table, and the scene can then carry measures.
   auto store = DeploymentStore::Open(path_, Mode::kReadWrite);
   Deployment with = d;
   with.closed_loop = {{"progress_m", 12.5}};
-  store.PutScene(with, /*replace=*/true);
-  EXPECT_EQ(store.GetScene(d.scene), with);
+  store.Put(with, /*replace=*/true);
+  EXPECT_EQ(store.Get(d.scene), with);
 }
 
 // Issue 14: after a writer was killed inside a transaction, readers said
 // "attempt to write a readonly database" until a writer opened the store.
 TEST_F(StoreTest, AReaderRollsBackTheJournalOfAKilledWriter) {
   const Deployment d = SmallDeployment("kept");
-  DeploymentStore::Open(path_, Mode::kCreate).PutScene(d);
+  DeploymentStore::Open(path_, Mode::kCreate).Put(d);
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {  // a writer that dies with its transaction half on disk
@@ -107,14 +111,14 @@ TEST_F(StoreTest, AReaderRollsBackTheJournalOfAKilledWriter) {
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   ASSERT_GT(std::filesystem::file_size(path_.string() + "-journal"), 0u) << "no hot journal";
   const DeploymentStore store = DeploymentStore::Open(path_, Mode::kReadOnly);
-  EXPECT_EQ(store.SceneIds(), std::vector<std::string>{"kept"});
-  EXPECT_EQ(store.GetScene("kept"), d);
+  EXPECT_EQ(store.Ids(), std::vector<std::string>{"kept"});
+  EXPECT_EQ(store.Get("kept"), d);
   EXPECT_FALSE(std::filesystem::exists(path_.string() + "-journal"));
 }
 
 // Issue 14: a store of a newer format version was opened and appended to.
 TEST_F(StoreTest, AStoreOfANewerVersionIsRefused) {
-  DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment());
+  DeploymentStore::Open(path_, Mode::kCreate).Put(SmallDeployment());
   auto run_sql = [&](const char* sql) {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
@@ -138,7 +142,7 @@ TEST_F(StoreTest, AStoreOfANewerVersionIsRefused) {
 TEST_F(StoreTest, CheckFindsRowsDeletedOrChangedBehindItsBack) {
   {
     auto store = DeploymentStore::Open(path_, Mode::kCreate);
-    for (const char* id : {"a", "b", "c"}) store.PutScene(SmallDeployment(id));
+    for (const char* id : {"a", "b", "c"}) store.Put(SmallDeployment(id));
     const StoreCheck c = store.Check();
     EXPECT_EQ(c.scenes, 3u);
     EXPECT_EQ(c.verified, 3u);
@@ -194,21 +198,21 @@ TEST(StoreCheckTest, AMalformedSchemaIsOneLine) {
 
 // Issue 14: a text dt_s in a store edited by hand read as "dt_s = 0".
 TEST_F(StoreTest, ATextWhereANumberBelongsIsACorruptStore) {
-  DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s"));
+  DeploymentStore::Open(path_, Mode::kCreate).Put(SmallDeployment("s"));
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(db, "UPDATE scenes SET dt_s = 'fast'", nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
-  EXPECT_EQ(ErrorOf([&] { DeploymentStore::Open(path_, Mode::kReadOnly).GetScene("s"); }),
+  EXPECT_EQ(ErrorOf([&] { DeploymentStore::Open(path_, Mode::kReadOnly).Get("s"); }),
             path_.string() + ": corrupt store (dt_s is TEXT 'fast', not a number)");
 }
 
 TEST_F(StoreTest, JsonToStoreToJsonIsByteIdentical) {
   const std::string text = WriteDeploymentJson(SmallDeployment());
   auto store = DeploymentStore::Open(path_, Mode::kCreate);
-  store.PutScene(ParseDeploymentJson(text, "mem"));
-  EXPECT_EQ(WriteDeploymentJson(store.GetScene("small-0001")), text);
+  store.Put(ParseDeploymentJson(text, "mem"));
+  EXPECT_EQ(WriteDeploymentJson(store.Get("small-0001")), text);
 }
 
 TEST_F(StoreTest, KeepsDegenerateScenes) {
@@ -220,48 +224,47 @@ TEST_F(StoreTest, KeepsDegenerateScenes) {
   d.replans[0].predicted_rewards = std::vector<double>{};  // present but empty
   d.replans[1].predicted_rewards.reset();
   auto store = DeploymentStore::Open(path_, Mode::kCreate);
-  store.PutScene(d);
-  EXPECT_EQ(store.GetScene("degenerate"), d);
+  store.Put(d);
+  EXPECT_EQ(store.Get("degenerate"), d);
 }
 
 TEST_F(StoreTest, SceneIdsAreInInsertionOrderAndReplaceKeepsThePosition) {
   auto store = DeploymentStore::Open(path_, Mode::kCreate);
-  for (const char* id : {"zeta", "alpha", "mid"}) store.PutScene(SmallDeployment(id));
-  EXPECT_THAT(store.SceneIds(), ::testing::ElementsAre("zeta", "alpha", "mid"));
+  for (const char* id : {"zeta", "alpha", "mid"}) store.Put(SmallDeployment(id));
+  EXPECT_THAT(store.Ids(), ::testing::ElementsAre("zeta", "alpha", "mid"));
   Deployment changed = SmallDeployment("alpha");
   changed.seed = 99;
   changed.replans.pop_back();
-  EXPECT_THAT(ErrorOf([&] { store.PutScene(changed); }),
-              HasSubstr("scene \"alpha\" is already stored"));
-  store.PutScene(changed, /*replace=*/true);
-  EXPECT_THAT(store.SceneIds(), ::testing::ElementsAre("zeta", "alpha", "mid"));
-  EXPECT_EQ(store.GetScene("alpha"), changed);
-  EXPECT_EQ(store.GetSceneAt(1), changed);
+  EXPECT_THAT(ErrorOf([&] { store.Put(changed); }), HasSubstr("scene \"alpha\" is already stored"));
+  store.Put(changed, /*replace=*/true);
+  EXPECT_THAT(store.Ids(), ::testing::ElementsAre("zeta", "alpha", "mid"));
+  EXPECT_EQ(store.Get("alpha"), changed);
+  EXPECT_EQ(store.GetAt(1), changed);
 }
 
 TEST_F(StoreTest, FailedPutLeavesTheStoreUntouched) {
   auto store = DeploymentStore::Open(path_, Mode::kCreate);
-  store.PutScene(SmallDeployment("s1"));
+  store.Put(SmallDeployment("s1"));
   Deployment bad = SmallDeployment("s2");
   bad.replans[1].executed = 120;
-  EXPECT_THAT(ErrorOf([&] { store.PutScene(bad); }),
+  EXPECT_THAT(ErrorOf([&] { store.Put(bad); }),
               HasSubstr("scene \"s2\": replans[1].executed = 120"));
-  EXPECT_EQ(store.NumScenes(), 1u);
-  EXPECT_FALSE(store.HasScene("s2"));
+  EXPECT_EQ(store.Count(), 1u);
+  EXPECT_FALSE(store.Has("s2"));
   // A replace that fails keeps the old scene whole.
   Deployment bad_replace = SmallDeployment("s1");
   bad_replace.dt_s = -1;
-  EXPECT_THROW(store.PutScene(bad_replace, true), InvalidInput);
-  EXPECT_EQ(store.GetScene("s1"), SmallDeployment("s1"));
+  EXPECT_THROW(store.Put(bad_replace, true), InvalidInput);
+  EXPECT_EQ(store.Get("s1"), SmallDeployment("s1"));
 }
 
 TEST_F(StoreTest, ReadOnlyStoreRefusesWritesAndNeverCreatesFiles) {
-  { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment()); }
+  { DeploymentStore::Open(path_, Mode::kCreate).Put(SmallDeployment()); }
   const auto before = std::filesystem::last_write_time(path_);
   {
     auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
-    EXPECT_THROW(store.PutScene(SmallDeployment("other")), IoError);
-    store.GetSceneAt(0);
+    EXPECT_THROW(store.Put(SmallDeployment("other")), IoError);
+    store.GetAt(0);
   }
   EXPECT_EQ(std::filesystem::last_write_time(path_), before);
   std::vector<std::string> files;
@@ -273,13 +276,13 @@ TEST_F(StoreTest, ReadOnlyStoreRefusesWritesAndNeverCreatesFiles) {
 TEST_F(StoreTest, ImmutableOpenReadsAnyPathAndNeverWrites) {
   // Bytes that mean something in a URI ('%', '?', '#', a space) must not.
   const auto odd = dir_ / "a %41 b?c#d.db";
-  { DeploymentStore::Open(odd, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+  { DeploymentStore::Open(odd, Mode::kCreate).Put(SmallDeployment("s1")); }
   const auto before = std::filesystem::last_write_time(odd);
   {
     auto store = DeploymentStore::Open(odd, Mode::kImmutable);
-    EXPECT_EQ(store.SceneIds(), std::vector<std::string>{"s1"});
-    EXPECT_EQ(store.GetScene("s1"), SmallDeployment("s1"));
-    EXPECT_THROW(store.PutScene(SmallDeployment("s2")), IoError);
+    EXPECT_EQ(store.Ids(), std::vector<std::string>{"s1"});
+    EXPECT_EQ(store.Get("s1"), SmallDeployment("s1"));
+    EXPECT_THROW(store.Put(SmallDeployment("s2")), IoError);
   }
   EXPECT_EQ(std::filesystem::last_write_time(odd), before);
   EXPECT_THAT(ErrorOf([&] { DeploymentStore::Open(dir_ / "none.db", Mode::kImmutable); }),
@@ -296,11 +299,11 @@ TEST_F(StoreTest, SceneCostsCountCandidateStepsTimesHumans) {
     return cells * static_cast<double>(d.agents.size() - 1);
   };
   auto store = DeploymentStore::Open(path_, Mode::kCreate);
-  store.PutScene(b);
-  store.PutScene(a);
-  const std::vector<double> costs = store.SceneCosts();
+  store.Put(b);
+  store.Put(a);
+  const std::vector<double> costs = store.Costs();
   ASSERT_EQ(costs.size(), 2u);
-  EXPECT_EQ(costs[0], expected(b));  // in SceneIds order: b, a
+  EXPECT_EQ(costs[0], expected(b));  // in Ids order: b, a
   EXPECT_EQ(costs[1], expected(a));
   // By hand: K = 3 x H = 5 per replan, two humans; b has 3 replans, a 2.
   EXPECT_EQ(costs[0], 90);
@@ -337,12 +340,12 @@ TEST_F(StoreTest, SqliteFileWithoutMetaIsNotAStore) {
 TEST_F(StoreTest, TruncatedStoreIsACorruptStore) {
   {
     auto store = DeploymentStore::Open(path_, Mode::kCreate);
-    for (int i = 0; i < 4; ++i) store.PutScene(SmallDeployment("s" + std::to_string(i)));
+    for (int i = 0; i < 4; ++i) store.Put(SmallDeployment("s" + std::to_string(i)));
   }
   std::filesystem::resize_file(path_, std::filesystem::file_size(path_) / 2);
   EXPECT_THAT(ErrorOf([&] {
                 auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
-                for (std::size_t i = 0; i < store.NumScenes(); ++i) store.GetSceneAt(i);
+                for (std::size_t i = 0; i < store.Count(); ++i) store.GetAt(i);
               }),
               HasSubstr(path_.string() + ": corrupt store ("));
 }
@@ -350,7 +353,7 @@ TEST_F(StoreTest, TruncatedStoreIsACorruptStore) {
 TEST_F(StoreTest, ConcurrentReadersEachWithTheirOwnConnection) {
   {
     auto store = DeploymentStore::Open(path_, Mode::kCreate);
-    for (int i = 0; i < 8; ++i) store.PutScene(SmallDeployment("s" + std::to_string(i)));
+    for (int i = 0; i < 8; ++i) store.Put(SmallDeployment("s" + std::to_string(i)));
   }
   std::vector<int> mismatches(2, 0);
   std::vector<std::thread> threads;
@@ -360,7 +363,7 @@ TEST_F(StoreTest, ConcurrentReadersEachWithTheirOwnConnection) {
       for (int round = 0; round < 20; ++round)
         for (int i = t; i < 8; i += 2) {
           const std::string id = "s" + std::to_string(i);
-          if (store.GetScene(id) != SmallDeployment(id)) ++mismatches[t];
+          if (store.Get(id) != SmallDeployment(id)) ++mismatches[t];
         }
     });
   }
@@ -389,29 +392,18 @@ TEST_F(StoreTest, ReadsABenchmarkSizedSceneBack) {
   }
   {
     auto store = DeploymentStore::Open(path_, Mode::kCreate);
-    store.PutScene(d);
+    store.Put(d);
   }
   const auto reader = DeploymentStore::Open(path_, Mode::kReadOnly);
-  const Deployment back = reader.GetScene("large");
+  const Deployment back = reader.Get("large");
   ASSERT_EQ(back.replans.size(), 40u);
   EXPECT_EQ(back.replans[39].candidates.size(), 3000u);
   EXPECT_TRUE(back == d) << "the round trip changed the scene";
-  EXPECT_TRUE(reader.GetSceneAt(0) == d);
+  EXPECT_TRUE(reader.GetAt(0) == d);
 }
 
 // ---------------------------------------------------------------------------
 // Stores written by something else (or damaged): InvalidInput, never a crash.
-
-// Runs SQL on the file with a raw connection, as another program would.
-void RawSql(const std::filesystem::path& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  char* error = nullptr;
-  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK)
-      << sql << ": " << (error != nullptr ? error : "");
-  sqlite3_free(error);
-  sqlite3_close(db);
-}
 
 // The InvalidInput message of f(); "" when f does not throw. Any other
 // exception escapes and fails the test.
@@ -422,15 +414,6 @@ std::string InvalidInputOf(const std::function<void()>& f) {
     return e.what();
   }
   return "";
-}
-
-// Recreates `table` without its NOT NULL constraints (CREATE TABLE AS copies
-// the columns only), so that NULLs can be written into it.
-std::string WithoutConstraints(const std::string& table) {
-  return fmt::format(
-      "CREATE TABLE t AS SELECT * FROM {0}; DROP TABLE {0}; "
-      "ALTER TABLE t RENAME TO {0};",
-      table);
 }
 
 TEST_F(StoreTest, NullMetaFormatIsNotAStore) {
@@ -464,19 +447,19 @@ TEST_F(StoreTest, NullInATextColumnIsACorruptStore) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.sql);
     std::filesystem::remove(path_);
-    { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+    { DeploymentStore::Open(path_, Mode::kCreate).Put(SmallDeployment("s1")); }
     RawSql(path_, WithoutConstraints(c.table) + c.sql);
     const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
-    EXPECT_EQ(InvalidInputOf([&] { store.GetScene("s1"); }), path_.string() + ": " + c.expected);
+    EXPECT_EQ(InvalidInputOf([&] { store.Get("s1"); }), path_.string() + ": " + c.expected);
   }
   // A NULL scene id breaks the listing.
   std::filesystem::remove(path_);
-  { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+  { DeploymentStore::Open(path_, Mode::kCreate).Put(SmallDeployment("s1")); }
   RawSql(path_, WithoutConstraints("scenes") + "UPDATE scenes SET id = NULL");
   const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
-  EXPECT_EQ(InvalidInputOf([&] { store.SceneIds(); }),
+  EXPECT_EQ(InvalidInputOf([&] { store.Ids(); }),
             path_.string() + ": corrupt store (scenes: id is NULL)");
-  EXPECT_THAT(InvalidInputOf([&] { store.GetSceneAt(0); }), HasSubstr("corrupt store"));
+  EXPECT_THAT(InvalidInputOf([&] { store.GetAt(0); }), HasSubstr("corrupt store"));
 }
 
 TEST_F(StoreTest, SuccessorsThatAreNotAnArrayOfLaneIdsAreACorruptStore) {
@@ -488,10 +471,10 @@ TEST_F(StoreTest, SuccessorsThatAreNotAnArrayOfLaneIdsAreACorruptStore) {
            {"not json", "successors is not a JSON array"}}) {
     SCOPED_TRACE(json);
     std::filesystem::remove(path_);
-    { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+    { DeploymentStore::Open(path_, Mode::kCreate).Put(SmallDeployment("s1")); }
     RawSql(path_, fmt::format("UPDATE lanes SET successors = '{}' WHERE idx = 0", json));
     const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
-    EXPECT_EQ(InvalidInputOf([&] { store.GetScene("s1"); }),
+    EXPECT_EQ(InvalidInputOf([&] { store.Get("s1"); }),
               path_.string() + ": corrupt store (scene \"s1\" lane \"l0\": " + expected + ")");
   }
 }
@@ -517,10 +500,10 @@ TEST_F(StoreTest, CountsThatDoNotMatchTheirBlobAreACorruptStore) {
   for (const auto& [sql, expected] : cases) {
     SCOPED_TRACE(sql);
     std::filesystem::remove(path_);
-    { DeploymentStore::Open(path_, Mode::kCreate).PutScene(SmallDeployment("s1")); }
+    { DeploymentStore::Open(path_, Mode::kCreate).Put(SmallDeployment("s1")); }
     RawSql(path_, sql);
     const auto store = DeploymentStore::Open(path_, Mode::kReadOnly);
-    const std::string message = InvalidInputOf([&] { store.GetScene("s1"); });
+    const std::string message = InvalidInputOf([&] { store.Get("s1"); });
     EXPECT_THAT(message, HasSubstr(path_.string() + ": "));
     EXPECT_THAT(message, HasSubstr(expected));
   }

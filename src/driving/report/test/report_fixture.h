@@ -59,7 +59,7 @@ inline ScoredExample MakeScoredExample(const std::filesystem::path& dir, int sce
     auto store = DeploymentStore::Open(out.store, DeploymentStore::Mode::kCreate);
     ExampleOptions o;
     o.scenes = scenes;
-    for (int i = 0; i < scenes; ++i) store.PutScene(MakeExampleScene(o, i));
+    for (int i = 0; i < scenes; ++i) store.Put(MakeExampleScene(o, i));
   }
   auto source = OpenSceneSource({out.store.string()});
   ScoreOptions options;
