@@ -1,16 +1,13 @@
 // `hindsight socialnav simulate|score|render|export`: the social-navigation
 // study of a generative planner (docs/socialnav.md).
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <memory>
-#include <set>
 
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
@@ -143,28 +140,6 @@ struct StudyArgs {
     return o;
   }
 };
-
-// The deployments `ids` names (every one when empty), in that order; a case
-// may be named without its "case-" prefix; an unknown id is refused with some
-// of the ids the store has.
-std::vector<SocialNavDeployment> LoadDeployments(const SocialNavStore& store,
-                                                 const std::vector<std::string>& ids) {
-  if (ids.empty()) return store.GetAll();
-  std::vector<SocialNavDeployment> out;
-  for (std::string id : ids) {
-    if (!store.Has(id) && store.Has("case-" + id)) id = "case-" + id;  // a case by its name
-    if (!store.Has(id)) {
-      const std::vector<std::string> known = store.Ids();
-      std::vector<std::string> shown;
-      for (std::size_t i = 0; i < known.size() && i < 4; ++i) shown.push_back('"' + known[i] + '"');
-      throw InvalidInput(fmt::format("{}: no deployment \"{}\" (known: {}{} ({} deployments))",
-                                     store.path(), id, fmt::join(shown, ", "),
-                                     known.size() > shown.size() ? ", ..." : "", known.size()));
-    }
-    out.push_back(store.Get(id));
-  }
-  return out;
-}
 
 std::string GoalCell(double goal) {
   if (std::isnan(goal)) return "-";
@@ -307,35 +282,17 @@ void AddSimulate(CLI::App* parent) {
     }
 
     SocialNavStore store = SocialNavStore::Open(args->out, SocialNavStore::Mode::kCreate);
-    if (std::optional<std::string> stored = store.Planner(); stored && *stored != args->planner)
-      throw InvalidInput(fmt::format(
-          "{}: holds deployments of planner \"{}\", not \"{}\": a store holds one planner's "
-          "deployments (write to another --out)",
-          args->out, *stored, args->planner));
+    store.CheckPlanner(args->planner);
     // Resumable: a deployment already stored from the same setup (a killed
     // run's) is kept and skipped; one from other options is refused unless
     // --replace. The rest is deployed in chunks of one transaction each, in
     // setup order, so that a kill loses only the chunk in flight and a
     // resumed store holds its deployments in the order an uninterrupted one
     // does.
-    std::vector<SocialNavDeployment> deployments(setups.size());
-    std::vector<std::size_t> todo;
-    std::vector<std::string> clashes;
-    for (std::size_t i = 0; i < setups.size(); ++i) {
-      if (args->replace || !store.Has(setups[i].id)) {
-        todo.push_back(i);
-        continue;
-      }
-      deployments[i] = store.Get(setups[i].id);
-      if (!socialnav::study::IsDeploymentOfSetup(deployments[i], setups[i], args->samples))
-        clashes.push_back(setups[i].id);
-    }
-    if (!clashes.empty())
-      throw InvalidInput(fmt::format(
-          "{}: already holds deployment \"{}\"{} simulated with other options (seed, samples or "
-          "setup): pass --replace to overwrite, or write to another --out",
-          args->out, clashes[0],
-          clashes.size() > 1 ? fmt::format(" (and {} more of this run)", clashes.size() - 1) : ""));
+    socialnav::study::StoredSetups stored =
+        socialnav::study::FindStoredSetups(store, setups, args->samples, args->replace);
+    std::vector<SocialNavDeployment> deployments = std::move(stored.kept);
+    const std::vector<std::size_t>& todo = stored.todo;
     Progress progress("socialnav simulate", setups.size(), "deployments");
     progress.Advance(setups.size() - todo.size());
     const std::size_t chunk = 8 * static_cast<std::size_t>(ResolveThreadCount(args->threads));
@@ -450,7 +407,7 @@ void AddRender(CLI::App* parent) {
       throw UsageError("socialnav render: " + why);
     const socialnav::study::NavScoreOptions options = args->study.Options();
     const auto [store, spec, planner] = args->study.Open();
-    const std::vector<SocialNavDeployment> deployments = LoadDeployments(store, args->scenes);
+    const std::vector<SocialNavDeployment> deployments = store.GetSome(args->scenes);
     std::vector<socialnav::study::DeploymentScore> scores;
     for (const SocialNavDeployment& d : deployments)
       scores.push_back(socialnav::study::ScoreDeployment(d, *planner, options));
@@ -481,10 +438,10 @@ void AddExport(CLI::App* parent) {
     CheckOutputExtension("--out", args->out, {".jsonl"});
     const SocialNavStore store = SocialNavStore::Open(args->store, SocialNavStore::Mode::kReadOnly);
     // Read (and so validated) before anything is written.
-    const std::vector<SocialNavDeployment> deployments = LoadDeployments(store, args->scenes);
-    AtomicFileWriter out(args->out);
-    for (const SocialNavDeployment& d : deployments) out.stream() << store.GetJson(d.id) << '\n';
-    out.Commit();
+    const std::vector<SocialNavDeployment> deployments = store.GetSome(args->scenes);
+    WriteFileAtomically(args->out, [&](std::ostream& out) {
+      for (const SocialNavDeployment& d : deployments) out << store.GetJson(d.id) << '\n';
+    });
     std::fprintf(stderr, "socialnav export: %zu deployment(s) to %s\n", deployments.size(),
                  args->out.c_str());
   });
