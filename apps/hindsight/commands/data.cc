@@ -159,14 +159,14 @@ void AddExportCommand(CLI::App& app) {
       const Deployment d = store.Get(ids[0]);
       WriteDeploymentFile(args->out, std::span(&d, 1));
     } else {
-      AtomicFileWriter out(args->out);
       Progress progress("export", ids.size(), "scenes");
-      for (const auto& id : ids) {
-        WriteDeploymentJsonLine(store.Get(id), out.stream());
-        progress.Advance();
-      }
+      WriteFileAtomically(args->out, [&](std::ostream& out) {
+        for (const auto& id : ids) {
+          WriteDeploymentJsonLine(store.Get(id), out);
+          progress.Advance();
+        }
+      });
       progress.Finish();
-      out.Commit();
     }
     std::fprintf(stderr, "export: wrote %zu scenes to %s\n", ids.size(), args->out.c_str());
   });

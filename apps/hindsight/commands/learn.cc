@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -18,6 +17,8 @@
 #include "learned/predictor/evaluation.h"
 #include "learned/predictor/training.h"
 #include "storage/atomic_file.h"
+#include "storage/failure_list.h"
+#include "storage/id_list.h"
 
 namespace hindsight::cli {
 namespace {
@@ -50,30 +51,16 @@ void PrintEpoch(const EpochReport& e) {
   std::fflush(stdout);
 }
 
-// --scenes: a file with one scene id per line (`hindsight mine --out`), or a
-// comma-separated list.
+// --scenes: a failure-list file (`hindsight mine --out`,
+// storage/failure_list.h), or a comma-separated list.
 std::vector<std::string> SceneList(const std::string& arg) {
-  std::vector<std::string> ids;
   std::error_code ec;
   if (std::filesystem::is_regular_file(arg, ec)) {
-    std::ifstream in(arg);
-    std::string line;
-    while (std::getline(in, line)) {
-      while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-      if (!line.empty() && line[0] != '#') ids.push_back(line);
-    }
+    std::vector<std::string> ids = ReadFailureList(arg);
     if (ids.empty()) throw UsageError(fmt::format("--scenes {}: the file lists no scene", arg));
     return ids;
   }
-  std::size_t start = 0;
-  while (start <= arg.size()) {
-    const std::size_t comma = arg.find(',', start);
-    const std::string id =
-        arg.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (!id.empty()) ids.push_back(id);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  std::vector<std::string> ids = SplitIdList(arg);
   if (ids.empty()) throw UsageError(fmt::format("--scenes \"{}\": no scene id", arg));
   return ids;
 }

@@ -18,7 +18,7 @@
 #include "driving/scoring/scorer.h"
 #include "metrics/failure_sets.h"
 #include "metrics/score_table.h"
-#include "storage/atomic_file.h"
+#include "storage/failure_list.h"
 
 namespace hindsight::cli {
 namespace {
@@ -177,9 +177,9 @@ void AddMineCommand(CLI::App& app) {
     std::fprintf(stderr, "mine: %zu of %zu scored scenes by %s (--top %s)\n", mined.scenes.size(),
                  mined.num_scored, mined.column.c_str(), args->top.c_str());
     if (!args->out.empty()) {
-      AtomicFileWriter out(args->out);
-      for (const MinedScene& m : mined.scenes) out.stream() << t.scenes[m.index] << '\n';
-      out.Commit();
+      std::vector<std::string> ids;
+      for (const MinedScene& m : mined.scenes) ids.push_back(t.scenes[m.index]);
+      WriteFailureList(args->out, ids);
     }
   });
 }
