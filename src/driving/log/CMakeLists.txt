@@ -1,4 +1,4 @@
 hindsight_module(NAME log
   SOURCES deployment.cc
-  DEPS hindsight::map
+  DEPS hindsight::map hindsight::storage
   TESTS test/deployment_test.cc)

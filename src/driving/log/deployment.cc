@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "core/error.h"
+#include "storage/field_error.h"
 
 namespace hindsight {
 
@@ -22,11 +23,6 @@ int Deployment::FindAgent(const std::string& id) const {
   for (int i = 0; i < static_cast<int>(agents.size()); ++i)
     if (agents[i].id == id) return i;
   return -1;
-}
-
-bool HasControlCharacter(std::string_view id) {
-  return std::any_of(id.begin(), id.end(),
-                     [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; });
 }
 
 bool IsUtf8(std::string_view text) {
@@ -59,39 +55,11 @@ bool IsUtf8(std::string_view text) {
   return true;
 }
 
-namespace {
-
-// `text` with each control character written as an escape (\n, \t, \x1b):
-// field paths hold the log's own keys (reward.params.<name>, states.<id>),
-// and a message is one line.
-std::string EscapeControl(std::string_view text) {
-  if (!HasControlCharacter(text)) return std::string(text);
-  std::string out;
-  for (const char c : text) {
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (c == '\r') {
-      out += "\\r";
-    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-      out += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
-}  // namespace
-
 std::string FieldErrorMessage(const std::string& source, const std::string& scene,
                               const std::string& field, const std::string& value,
                               const std::string& rule) {
-  if (scene.empty())
-    return fmt::format("{}: {} = {}: {}", source, EscapeControl(field), EscapeControl(value), rule);
-  return fmt::format("{}: scene \"{}\": {} = {}: {}", source, scene, EscapeControl(field),
-                     EscapeControl(value), rule);
+  return FieldError(source, scene.empty() ? "" : fmt::format("scene \"{}\"", scene), field, value,
+                    rule);
 }
 
 namespace {

@@ -13,6 +13,7 @@
 
 #include "core/types.h"
 #include "driving/map/road_map.h"
+#include "storage/field_error.h"  // HasControlCharacter, the id rule of every log
 
 namespace hindsight {
 
@@ -186,18 +187,14 @@ struct LogLimits {
   static constexpr std::size_t kMaxDocumentBytes = std::size_t{64} << 20;
 };
 
-/// True when `id` holds a control character (a line break, a tab): ids are
-/// keys of every table and appear in one-line messages, so none may (the
-/// rule for scene ids here and for social-navigation deployment ids).
-bool HasControlCharacter(std::string_view id);
-
 /// True when `text` is well-formed UTF-8 (no stray or truncated sequence, no
 /// overlong form, no surrogate, nothing above U+10FFFF): every string of a
 /// log is, since JSON text is Unicode and a store's text must export.
 bool IsUtf8(std::string_view text);
 
 /// Formats a field error in the house style (used by the parsers too):
-///   "<source>: scene "<scene>": <field> = <value>: <rule>".
+///   "<source>: scene "<scene>": <field> = <value>: <rule>"
+/// (storage/field_error.h's FieldError with the subject `scene "<scene>"`).
 std::string FieldErrorMessage(const std::string& source, const std::string& scene,
                               const std::string& field, const std::string& value,
                               const std::string& rule);

@@ -12,6 +12,7 @@
 #include "driving/log/deployment.h"
 #include "socialnav/study/names.h"
 #include "socialnav/world/kinematics.h"
+#include "storage/field_error.h"
 #include "storage/json_guard.h"
 
 namespace hindsight::socialnav::study {
@@ -104,15 +105,15 @@ class Reader {
   // is refused first.
   void SetId(const std::string& id) {
     if (const std::string why = CheckId(id); !why.empty()) ThrowInvalid("{}: {}", source_, why);
-    id_part_ = fmt::format("deployment \"{}\": ", id);
+    subject_ = fmt::format("deployment \"{}\"", id);
   }
 
   [[noreturn]] void Fail(const std::string& field, const Json* value, std::string_view rule) const {
-    ThrowInvalid("{}: {}{} = {}: {}", source_, id_part_, field,
-                 value == nullptr ? "<missing>" : BriefJson(*value), rule);
+    throw InvalidInput(FieldError(source_, subject_, field,
+                                  value == nullptr ? "<missing>" : BriefJson(*value), rule));
   }
   [[noreturn]] void FailRule(const std::string& rule) const {
-    ThrowInvalid("{}: {}{}", source_, id_part_, rule);
+    ThrowInvalid("{}: {}{}{}", source_, subject_, subject_.empty() ? "" : ": ", rule);
   }
 
   static std::string Field(const std::string& path, std::string_view key) {
@@ -230,7 +231,7 @@ class Reader {
 
  private:
   std::string source_;
-  std::string id_part_;
+  std::string subject_;  ///< `deployment "<id>"` once the id is read
 };
 
 // ---- the rules on the struct ------------------------------------------------
