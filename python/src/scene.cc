@@ -677,8 +677,7 @@ class Store {
     if (i < 0) i += n;
     if (i < 0 || i >= n)
       throw py::index_error(fmt::format("{}: scene index out of range ({} scenes)", path_, n));
-    return {std::make_shared<const Deployment>(get().GetAt(static_cast<std::size_t>(i))),
-            path_};
+    return {std::make_shared<const Deployment>(get().GetAt(static_cast<std::size_t>(i))), path_};
   }
   Scene ById(const std::string& id) {
     if (!get().Has(id))
