@@ -11,6 +11,7 @@
 #include <string_view>
 #include <system_error>
 #include <type_traits>
+#include <utility>
 
 #include "core/error.h"
 #include "driving/io/scene_rules.h"
@@ -138,6 +139,8 @@ const SqliteFileFormat kFileFormat{.kind = "hindsight store",
 }  // namespace
 
 struct DeploymentStore::Impl {
+  explicit Impl(SqliteDatabase database) : db(std::move(database)) {}
+
   SqliteDatabase db;
   bool has_scene_info = false;    ///< false for a read-only store written before the table existed
   bool has_scene_digest = false;  ///< likewise

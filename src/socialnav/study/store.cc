@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <set>
+#include <utility>
 
 #include "core/error.h"
 #include "storage/id_list.h"
@@ -26,6 +27,8 @@ const SqliteFileFormat kFileFormat{.kind = "hindsight socialnav store",
 }  // namespace
 
 struct SocialNavStore::Impl {
+  explicit Impl(SqliteDatabase database) : db(std::move(database)) {}
+
   SqliteDatabase db;
   const std::string& path() const { return db.path(); }
 };
