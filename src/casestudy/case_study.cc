@@ -258,7 +258,7 @@ std::string Markdown(const CaseStudyResult& r, const CaseStudyOptions& o,
                      const std::string& title) {
   std::string md = fmt::format("# Fine-tuning case study: {}\n\n", title);
   md += fmt::format(
-      "{} scenes (suite `{}`, seed {}, behaviour `{}`); failure set: top {:.0f} % by AvgReg; "
+      "{} scenes (suite `{}`, seed {}, behavior `{}`); failure set: top {:.0f} % by AvgReg; "
       "held out {} high-regret + {} low-regret scenes (split seed {}); fine-tuning sets of {} "
       "scenes from a pool of {}; {} seeds; {} epochs at lr {} (constant), unfrozen: `{}` ({:.1f} % "
       "of the parameters; the paper: 8.5 %); {} traffic replicates per held-out scene.\n\n",
@@ -380,7 +380,7 @@ CaseStudyResult RunCaseStudy(const std::string& base_model, const std::string& d
                              const CaseStudyOptions& options, std::FILE* log) {
   if (const std::string why = options.Validate(); !why.empty())
     ThrowInvalid("casestudy options: {}", why);
-  // Catches an unknown suite or behaviour before any work.
+  // Catches an unknown suite or behavior before any work.
   MakeScenario(SuiteOf(options, 0), 0);
   std::error_code ec;
   if (!fs::is_regular_file(base_model, ec)) ThrowIo("{}: no such model file", base_model);

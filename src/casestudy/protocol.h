@@ -20,7 +20,7 @@ struct CaseStudyOptions {
   std::string suite = "default";  ///< scenario suite (scenarios.h SuiteNames)
   int scenes = 96;                ///< N, >= 4
   std::uint64_t seed = 1;         ///< suite seed
-  /// Driver behaviour of the deployment: "deployment-hard", the harder shift
+  /// Driver behavior of the deployment: "deployment-hard", the harder shift
   /// that leaves enough failures to learn from (docs/casestudy.md, "The tail").
   std::string behavior = "deployment-hard";
   double duration_s = 20.0;  ///< scene length (s)

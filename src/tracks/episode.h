@@ -11,7 +11,7 @@
 // onto the scene's "straight" direction. In the scene frame, a human who
 // keeps walking the way they came heads straight (aligned heading ~
 // straight_heading_rad), a left turn shows as a heading above it, a right turn
-// below. The behaviour cue δ is computed elsewhere from the aligned first
+// below. The behavior cue δ is computed elsewhere from the aligned first
 // headings (Episode::headings_rad), as on the hardware.
 #pragma once
 
@@ -91,7 +91,7 @@ struct Episode {
   std::vector<Point2> positions_m;
   /// The N heading actions s .. s+N-1 in the scene frame, rad in (-pi, pi]:
   /// the observed human action trajectory â^H; its first entries are the
-  /// behaviour cue's input.
+  /// behavior cue's input.
   std::vector<double> headings_rad;
   /// N step lengths, metres.
   std::vector<double> steps_m;

@@ -35,7 +35,7 @@ void AddCaseStudyCommand(CLI::App& app) {
   AddSeedOption(cmd, &o.seed, "Suite seed");
   cmd->add_option("--suite", o.suite, "Scenario suite")->capture_default_str();
   cmd->add_option("--behavior", o.behavior,
-                  "Driver behaviour of the deployment (deployment-hard: the harder shift)")
+                  "Driver behavior of the deployment (deployment-hard: the harder shift)")
       ->capture_default_str();
   cmd->add_option("--duration", o.duration_s, "Scene length (s)")->capture_default_str();
   cmd->add_option("--top", o.top, "Failure set: the top fraction by AvgReg")->capture_default_str();

@@ -53,7 +53,7 @@ void AddSimulateCommand(CLI::App& app) {
       "Drive the robot through a scenario suite in closed loop: the tree planner (docs/method.md "
       "§2)\n"
       "with an ego-conditioned predictor against reactive traffic (IDM, MOBIL, gap acceptance)\n"
-      "whose drivers come from a behaviour distribution. Every scene is stored with its replans\n"
+      "whose drivers come from a behavior distribution. Every scene is stored with its replans\n"
       "(candidates, executed leaf, predictions, predicted rewards) and closed-loop measures.\n"
       "Resumable: scenes already in the store are skipped (--replace re-simulates them).");
   FlagBinder& flags = args->flags = FlagBinder(cmd);
@@ -65,7 +65,7 @@ void AddSimulateCommand(CLI::App& app) {
   AddSeedOption(cmd, &args->suite.seed, "Suite seed (scene i uses a seed derived from it)");
   flags
       .Bind("--behavior", &args->suite.behavior, "behavior",
-            "Driver behaviour distribution: deployment (shifted) or source")
+            "Driver behavior distribution: deployment (shifted) or source")
       ->capture_default_str();
   flags.Bind("--duration", &args->suite.duration_s, "duration_s", "Scene length (s)")
       ->capture_default_str();
@@ -104,7 +104,7 @@ void AddSimulateCommand(CLI::App& app) {
     const PredictorFactory factory =
         ParseOption([&] { return MakePredictorFactory(args->predictor); });
     const std::string predictor_name = factory()->name();
-    // Catch an unknown suite or behaviour before any work.
+    // Catch an unknown suite or behavior before any work.
     ParseOption([&] { return MakeScenario(args->suite, 0); });
 
     // Across ranks (mpirun), rank 0 alone opens the store, checks a resumed
@@ -118,7 +118,7 @@ void AddSimulateCommand(CLI::App& app) {
       for (const std::string& id : store->Ids()) have[id] = true;
     }
     // A resumed run must continue the same experiment: the scenes already there
-    // must have been simulated with this predictor, behaviour, replicate, ego
+    // must have been simulated with this predictor, behavior, replicate, ego
     // noise and replan logging (the provenance keys SimulateScenario writes; a
     // key it leaves out means the default).
     const std::vector<std::pair<std::string, std::string>> wanted = {

@@ -213,7 +213,7 @@ TEST_F(SocialNavCliTest, ErrorsAreOneLineWithTheDocumentedExitCode) {
       kInvalidInput,
       {"already holds deployment \"case-nominal\" (and 2 more of this run)", "--replace"});
   // Stores: missing, not a store (a driving store is refused the same way:
-  // navstudy's store test).
+  // socialnav/study's store test).
   ExpectOneLineError(Run({"socialnav", "score", "missing.db"}), kIoError,
                      {"missing.db: no such store file"});
   WriteFile(Path("garbage.db"), std::string(200, 'x'));

@@ -54,7 +54,7 @@ struct Scenario {
   /// successor chains, driver parameters drawn; no two boxes (nor the ego's)
   /// within 1 m of each other (separating-axis gap).
   std::vector<Vehicle> humans;
-  std::string behavior;  ///< the behaviour distribution the parameters came from
+  std::string behavior;  ///< the behavior distribution the parameters came from
   int replicate = 0;     ///< the traffic replicate (SuiteOptions::replicate) of the parameters
 };
 

@@ -1,6 +1,6 @@
 # Traffic (docs/method.md §2, the rules one by one in docs/traffic.md):
 # reactive rule-based drivers (IDM, MOBIL, gap acceptance, stopped vehicles)
-# on a LaneNetwork, and the named behaviour distributions of their parameters.
+# on a LaneNetwork, and the named behavior distributions of their parameters.
 # One file per rule of the step (world_internal.h declares them).
 hindsight_module(NAME traffic
   SOURCES idm.cc behavior.cc topology.cc world.cc path_occupancy.cc priority.cc gap_acceptance.cc

@@ -1,4 +1,4 @@
-// The named behaviour distributions of the drivers (see traffic.h).
+// The named behavior distributions of the drivers (see traffic.h).
 #include <cmath>
 #include <string>
 #include <vector>
@@ -62,7 +62,7 @@ std::vector<Component> Components(const std::string& name) {
 
 void CheckSpeedLimit(double speed_limit_mps) {
   if (!(std::isfinite(speed_limit_mps) && speed_limit_mps > 0))
-    ThrowInvalid("behaviour distribution: speed_limit_mps = {}: must be finite and > 0",
+    ThrowInvalid("behavior distribution: speed_limit_mps = {}: must be finite and > 0",
                  speed_limit_mps);
 }
 
@@ -95,8 +95,8 @@ DriverParams Make(const Component& c, double speed_limit_mps, Pick pick, Flag fl
 BehaviorDistribution BehaviorDistribution::Named(const std::string& name) {
   for (const std::string& known : Names())
     if (name == known) return BehaviorDistribution(name);
-  ThrowInvalid(
-      "behaviour distribution \"{}\": unknown (known: source, deployment, deployment-hard)", name);
+  ThrowInvalid("behavior distribution \"{}\": unknown (known: source, deployment, deployment-hard)",
+               name);
 }
 
 std::vector<std::string> BehaviorDistribution::Names() {

@@ -1,7 +1,7 @@
 // Reactive rule-based traffic (docs/method.md §2, the stand-in for BITS
 // agents): IDM car-following in which the robot counts as a leader, MOBIL lane
 // changes, gap acceptance and yielding at intersections and merges, stopped
-// and parked vehicles; per-driver parameters drawn from a named behaviour
+// and parked vehicles; per-driver parameters drawn from a named behavior
 // distribution ("source" for predictor training data, "deployment" shifted
 // from it). Vehicles follow lane routes of a LaneNetwork at arc length s (m)
 // and lateral offset (m, + left); poses are in the map's world frame.

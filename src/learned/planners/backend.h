@@ -29,8 +29,8 @@ struct Backend {
   std::shared_ptr<const JointSampler> (*open_cvae)(const std::string& checkpoint_path);
 };
 
-/// The plugin's `extern "C" const Backend* hindsight_genplan_backend()`.
-inline constexpr const char* kBackendEntry = "hindsight_genplan_backend";
+/// The plugin's `extern "C" const Backend* hindsight_planners_backend()`.
+inline constexpr const char* kBackendEntry = "hindsight_planners_backend";
 
 /// The plugin's table (loads the plugin on first use). Throws Unavailable
 /// (core/error.h) naming `feature` when there is no plugin.

@@ -33,7 +33,7 @@ HINDSIGHT_PLUGIN_EXPORT const hindsight::learned::Backend* hindsight_learned_bac
   return &table;
 }
 
-HINDSIGHT_PLUGIN_EXPORT const hindsight::learned::planners::Backend* hindsight_genplan_backend() {
+HINDSIGHT_PLUGIN_EXPORT const hindsight::learned::planners::Backend* hindsight_planners_backend() {
   namespace planners = hindsight::learned::planners;
   using Sampler = std::shared_ptr<const hindsight::JointSampler>;
   static const planners::Backend table = {

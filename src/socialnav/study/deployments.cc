@@ -258,7 +258,7 @@ RealSetups MakeRealSetups(const std::vector<tracks::TrackFile>& files,
         s.seed = DeploymentSeed(study_seed, DeploymentKind::kReal, HashOf(s.id));
         const double coin = Rng(GoalSeedOf(s.seed)).Uniform();
         s.context.robot_goal = RobotGoalOf(options.robot_goal, out.setups.size(), coin);
-        s.context.behaviour_cue = world.BehaviourCue(e.headings_rad);
+        s.context.behaviour_cue = world.BehaviorCue(e.headings_rad);
         s.human_headings_rad = e.headings_rad;
         s.human_positions_m = e.positions_m;
         TrackProvenance& t = s.track.emplace();

@@ -156,7 +156,7 @@ struct RealSetups {
 /// Every episode of every pedestrian track of `files`: the track through
 /// tracks::RunHardwarePath(options.path, its own noise seed), cut by
 /// tracks::SplitEpisodes(options.episode, socialnav::SceneAnchorOf(world)),
-/// δ = world.BehaviourCue(episode headings) as on the hardware, g^R by
+/// δ = world.BehaviorCue(episode headings) as on the hardware, g^R by
 /// options.robot_goal, the observed human = the episode's headings and its
 /// placed real positions. Ids "real/<relative path without extension>/<track
 /// id>/<start index>" (',' replaced by '_'). A file slower than the lidar rate

@@ -4,7 +4,7 @@
 //
 // A deployment is one open-loop interaction of 6 steps of 0.5 s, as on the
 // paper's hardware, where the robot executes one 6-step plan: the context
-// (behaviour cue δ, robot goal g^R), the planner's S samples — not stored:
+// (behavior cue δ, robot goal g^R), the planner's S samples — not stored:
 // they are redrawn from the logged seed, bit for bit, and checked against
 // the logged digest — the executed robot plan (the planner's most likely
 // sample, socialnav/study/planner.h), what the planner predicted of the human, the

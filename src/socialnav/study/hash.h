@@ -1,7 +1,7 @@
-// FNV-1a (64-bit), the stable hash of the navstudy module: the samples digest
+// FNV-1a (64-bit), the stable hash of the social-navigation study: the samples digest
 // of a log (planner.h) and the seeds of real deployments, which come from
 // their ids (deployments.h) so that adding a file never changes another
-// file's seeds. Internal to navstudy.
+// file's seeds. Internal to socialnav/study.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
-// Names of the navstudy module's enums, from one table per enum, so that
-// ToString and Parse cannot disagree. Internal to navstudy.
+// Names of the social-navigation study's enums, from one table per enum, so that
+// ToString and Parse cannot disagree. Internal to socialnav/study.
 #pragma once
 
 #include <fmt/format.h>

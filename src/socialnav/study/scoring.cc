@@ -36,7 +36,7 @@ const std::vector<std::string>& TableColumns() {
                                                 c::kMinDistance,
                                                 c::kCloseProximity,
                                                 c::kMispredicted,
-                                                c::kBehaviourCue,
+                                                c::kBehaviorCue,
                                                 c::kRobotGoal,
                                                 c::kExecutedRobotGoal,
                                                 c::kPredictedHumanGoal,

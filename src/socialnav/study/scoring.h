@@ -106,7 +106,7 @@ inline constexpr const char* kMinHumanBoxProbability = "min_human_box_probabilit
 inline constexpr const char* kMinDistance = "min_distance_m";      ///< from the log
 inline constexpr const char* kCloseProximity = "close_proximity";  ///< from the log, 0/1
 inline constexpr const char* kMispredicted = "mispredicted";       ///< from the log, 0/1
-inline constexpr const char* kBehaviourCue = "behaviour_cue";      ///< δ
+inline constexpr const char* kBehaviorCue = "behaviour_cue";       ///< δ
 inline constexpr const char* kRobotGoal = "robot_goal";            ///< g^R
 /// ClassifyRobotGoal of the executed plan (g^R or the backup)
 inline constexpr const char* kExecutedRobotGoal = "executed_robot_goal";

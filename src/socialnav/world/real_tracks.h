@@ -3,11 +3,11 @@
 //
 //   tracks::RunHardwarePath (12 Hz -> SMA -> 2 Hz headings)
 //     -> tracks::SplitEpisodes(path, options, SceneAnchorOf(world))
-//     -> world.BehaviourCue(episode.headings_rad)          δ, as on the hardware
+//     -> world.BehaviorCue(episode.headings_rad)          δ, as on the hardware
 //        world.ClassifyHumanGoal(episode.headings_rad)     where the person went
 //
 // The anchor's straight direction is the pedestrian's start heading, the
-// reference of SocialNavWorld::BehaviourCue: a real person who keeps walking
+// reference of SocialNavWorld::BehaviorCue: a real person who keeps walking
 // the way they came gets δ near the cue of the nominal straight pedestrian.
 #pragma once
 

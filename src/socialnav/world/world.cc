@@ -211,19 +211,19 @@ double SocialNavWorld::CueAngle(std::span<const double> human_headings_rad) cons
   const std::size_t k = static_cast<std::size_t>(options_.cue_num_headings);
   if (human_headings_rad.size() < k)
     ThrowInvalid(
-        "SocialNavWorld::BehaviourCue: {} heading actions: needs at least cue_num_headings = {}",
+        "SocialNavWorld::BehaviorCue: {} heading actions: needs at least cue_num_headings = {}",
         human_headings_rad.size(), k);
   std::vector<double> relative(k);
   for (std::size_t t = 0; t < k; ++t) {
     if (!std::isfinite(human_headings_rad[t]))
-      ThrowInvalid("SocialNavWorld::BehaviourCue: human_headings_rad[{}] = {}: must be finite", t,
+      ThrowInvalid("SocialNavWorld::BehaviorCue: human_headings_rad[{}] = {}: must be finite", t,
                    human_headings_rad[t]);
     relative[t] = WrapAngle(human_headings_rad[t] - options_.human_start.heading_rad);
   }
   return CircularMean(relative);
 }
 
-double SocialNavWorld::BehaviourCue(std::span<const double> human_headings_rad) const {
+double SocialNavWorld::BehaviorCue(std::span<const double> human_headings_rad) const {
   const double alpha = CueAngle(human_headings_rad);
   const double left = cue_anchor_rad_[0], straight = cue_anchor_rad_[1], right = cue_anchor_rad_[2];
   const double delta = alpha >= straight

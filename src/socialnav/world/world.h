@@ -80,8 +80,8 @@ struct SocialNavWorldOptions {
   /// trajectories come closer than this.
   double proximity_radius_m = 1.0;
 
-  /// How many of the pedestrian's first heading actions the behaviour cue is
-  /// read from (BehaviourCue); in [1, num_steps].
+  /// How many of the pedestrian's first heading actions the behavior cue is
+  /// read from (BehaviorCue); in [1, num_steps].
   int cue_num_headings = 1;
 
   /// Empty when valid, else the first broken rule naming the field and its
@@ -95,7 +95,7 @@ struct SocialNavWorldOptions {
 
 /// The social-navigation world: geometry, the agents' trajectories from their
 /// actions, nominal (noise-free) trajectories to each goal, the conflict
-/// table, outcome read-out and the behaviour cue. Immutable; cheap to copy.
+/// table, outcome read-out and the behavior cue. Immutable; cheap to copy.
 ///
 /// Actions are the agents' headings at the end of each step (kinematics.h):
 /// a robot or human action trajectory is T headings, rad.
@@ -149,7 +149,7 @@ class SocialNavWorld {
   int ClassifyOutcome(std::span<const double> robot_headings_rad,
                       std::span<const double> human_headings_rad) const;
 
-  /// The behaviour cue δ ∈ [0, 1] read from the pedestrian's first
+  /// The behavior cue δ ∈ [0, 1] read from the pedestrian's first
   /// k = cue_num_headings heading actions, the hardware's rule: the angle
   /// α = CircularMean(wrap(φ_t − φ_start), t = 1..k) of the first headings
   /// relative to the straight direction (the start heading; counter-clockwise
@@ -162,8 +162,8 @@ class SocialNavWorld {
   /// +0.324 rad (18.6°), α_straight = 0, α_right = −0.324 rad, so the band
   /// edges 1/3 and 2/3 sit at ±9.3°. Throws InvalidInput when fewer than k
   /// headings are given or one is not finite.
-  double BehaviourCue(std::span<const double> human_headings_rad) const;
-  /// The cue anchor α of human goal `goal`, rad (see BehaviourCue).
+  double BehaviorCue(std::span<const double> human_headings_rad) const;
+  /// The cue anchor α of human goal `goal`, rad (see BehaviorCue).
   double CueAnchor(HumanGoal goal) const;
 
  private:

@@ -66,7 +66,7 @@ std::string Fingerprint(const Scenario& s) {
 }
 
 // The layout only: everything but the id, the seed, the driver parameters
-// and the behaviour.
+// and the behavior.
 std::string LayoutFingerprint(Scenario s) {
   s.id.clear();
   s.seed = 0;
@@ -258,7 +258,7 @@ void ExpectWellFormed(const Scenario& s) {
   }
 }
 
-TEST(ScenariosTest, EveryTemplateGivesWellFormedScenesUnderBothBehaviours) {
+TEST(ScenariosTest, EveryTemplateGivesWellFormedScenesUnderBothBehaviors) {
   for (const char* behavior : {"deployment", "source"}) {
     for (const std::string& t : TemplateNames()) {
       const SuiteOptions o = OneTemplate(t, behavior);

@@ -1,4 +1,4 @@
-// The named behaviour distributions.
+// The named behavior distributions.
 #include <gtest/gtest.h>
 
 #include <map>

@@ -191,7 +191,7 @@ TEST_F(DeploymentsTest, ARealCitrTrackIsPlacedIntoTheSceneAndDeployed) {
   const DeploymentSetup& s = real.setups[0];
   EXPECT_THAT(s.id, ::testing::StartsWith("real/citr/front_01_traj_ped_filtered/1/"));
   EXPECT_EQ(s.context.robot_goal, 0);  // alternate: the first episode gets goal 0
-  EXPECT_DOUBLE_EQ(s.context.behaviour_cue, StudyWorld().BehaviourCue(s.human_headings_rad));
+  EXPECT_DOUBLE_EQ(s.context.behaviour_cue, StudyWorld().BehaviorCue(s.human_headings_rad));
   ASSERT_TRUE(s.track.has_value());
   EXPECT_EQ(s.track->recording, "citr_pedestrian");
   EXPECT_EQ(s.track->interpolation, "none");

@@ -1,4 +1,4 @@
-// A fake social-navigation planner for the navstudy tests: it returns fixed
+// A fake social-navigation planner for the socialnav/study tests: it returns fixed
 // joint samples (robot and human heading per step, cycled to the requested
 // count), so executed-plan choices and predictions can be worked out by hand.
 // It draws one uniform per sample from the Rng and adds `jitter` times it to

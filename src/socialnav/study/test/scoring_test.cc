@@ -162,7 +162,7 @@ TEST(SummarizeScoresTest, GroupStatisticsByHand) {
                nav_columns::kMinDistance,
                nav_columns::kCloseProximity,
                nav_columns::kMispredicted,
-               nav_columns::kBehaviourCue,
+               nav_columns::kBehaviorCue,
                nav_columns::kRobotGoal,
                nav_columns::kExecutedRobotGoal,
                nav_columns::kPredictedHumanGoal,

@@ -1,5 +1,5 @@
 // A fixture with a fresh temporary directory per test (removed after it), for
-// the navstudy tests that write stores and track files.
+// the socialnav/study tests that write stores and track files.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -16,8 +16,8 @@ class TempDirTest : public ::testing::Test {
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     dir_ = std::filesystem::temp_directory_path() /
-           ("navstudy_test-" + std::to_string(getpid()) + "-" + info->test_suite_name() + "-" +
-            info->name());
+           ("socialnav_study_test-" + std::to_string(getpid()) + "-" + info->test_suite_name() +
+            "-" + info->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }

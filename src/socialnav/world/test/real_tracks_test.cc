@@ -50,7 +50,7 @@ TEST(RealTracksTest, AStraightWalkerReadsStraightWhateverItsRecordedDirection) {
   for (double direction : {0.3, -2.0, 3.0}) {
     const tracks::Episode e = FirstEpisode(Walk(direction, 10.0, 0.0), world);
     ASSERT_EQ(e.headings_rad.size(), 6u);
-    EXPECT_NEAR(world.BehaviourCue(e.headings_rad), 0.5, 1e-6) << direction;
+    EXPECT_NEAR(world.BehaviorCue(e.headings_rad), 0.5, 1e-6) << direction;
     EXPECT_EQ(world.ClassifyHumanGoal(e.headings_rad), HumanGoal::kStraight);
   }
 }
@@ -61,8 +61,8 @@ TEST(RealTracksTest, TurnsReadAsTheSideTheyTurnTo) {
   const SocialNavWorld world;
   const tracks::Episode left = FirstEpisode(Walk(1.0, 1.0, 0.5), world);
   const tracks::Episode right = FirstEpisode(Walk(1.0, 1.0, -0.5), world);
-  EXPECT_LT(world.BehaviourCue(left.headings_rad), 1.0 / 3);
-  EXPECT_GT(world.BehaviourCue(right.headings_rad), 2.0 / 3);
+  EXPECT_LT(world.BehaviorCue(left.headings_rad), 1.0 / 3);
+  EXPECT_GT(world.BehaviorCue(right.headings_rad), 2.0 / 3);
   EXPECT_EQ(world.ClassifyHumanGoal(left.headings_rad), HumanGoal::kLeft);
   EXPECT_EQ(world.ClassifyHumanGoal(right.headings_rad), HumanGoal::kRight);
 }

@@ -218,14 +218,14 @@ TEST(RuleBasedGeneratorTest, TrajectoriesShowTheirOutcomeAndAreFeasible) {
   EXPECT_GT(close, 500);  // ≈ 0.2 · 3333
 }
 
-TEST(RuleBasedGeneratorTest, BehaviourCueOfTheGeneratedHeadingsRecoversTheHumanGoal) {
+TEST(RuleBasedGeneratorTest, BehaviorCueOfTheGeneratedHeadingsRecoversTheHumanGoal) {
   // The hardware's rule applied to generated pedestrians: the first heading
   // tells the goal except when the heading noise (0.05 rad) crosses the band
   // edge at ±0.162 rad (3.2 σ): expected misreads 2 Φ(-3.24) · 2/3 ≈ 0.08 %.
   const SocialNavWorld world;
   int wrong = 0;
   for (const SocialNavDemo& d : PaperDataset()) {
-    const double cue = world.BehaviourCue(d.human_headings_rad);
+    const double cue = world.BehaviorCue(d.human_headings_rad);
     const HumanGoal read = cue < 1.0 / 3   ? HumanGoal::kLeft
                            : cue > 2.0 / 3 ? HumanGoal::kRight
                                            : HumanGoal::kStraight;

@@ -196,11 +196,11 @@ TEST(SocialNavWorldTest, MinDistanceAndProximityOfNominalPairs) {
               HasSubstr("6 robot and 3 human heading actions: must be equal"));
 }
 
-TEST(BehaviourCueTest, NominalPedestriansLandInTheMiddleOfTheirBands) {
+TEST(BehaviorCueTest, NominalPedestriansLandInTheMiddleOfTheirBands) {
   const SocialNavWorld world;
-  EXPECT_NEAR(world.BehaviourCue(world.NominalHumanHeadings(HumanGoal::kLeft)), 1.0 / 6, 1e-12);
-  EXPECT_NEAR(world.BehaviourCue(world.NominalHumanHeadings(HumanGoal::kStraight)), 0.5, 1e-12);
-  EXPECT_NEAR(world.BehaviourCue(world.NominalHumanHeadings(HumanGoal::kRight)), 5.0 / 6, 1e-12);
+  EXPECT_NEAR(world.BehaviorCue(world.NominalHumanHeadings(HumanGoal::kLeft)), 1.0 / 6, 1e-12);
+  EXPECT_NEAR(world.BehaviorCue(world.NominalHumanHeadings(HumanGoal::kStraight)), 0.5, 1e-12);
+  EXPECT_NEAR(world.BehaviorCue(world.NominalHumanHeadings(HumanGoal::kRight)), 5.0 / 6, 1e-12);
   // The anchors of world.h: ±0.6 · 30.96° = ±18.6° for the side goals.
   const double side = 0.6 * std::atan2(3.0, 5.0);
   EXPECT_NEAR(world.CueAnchor(HumanGoal::kLeft), side, 1e-12);
@@ -208,13 +208,13 @@ TEST(BehaviourCueTest, NominalPedestriansLandInTheMiddleOfTheirBands) {
   EXPECT_NEAR(world.CueAnchor(HumanGoal::kStraight), 0.0, 1e-12);
 }
 
-TEST(BehaviourCueTest, MapsTheFirstHeadingLinearlyAndClamps) {
+TEST(BehaviorCueTest, MapsTheFirstHeadingLinearlyAndClamps) {
   const SocialNavWorld world;
   const double a = world.CueAnchor(HumanGoal::kLeft);  // > 0, counter-clockwise
   const double start = world.options().human_start.heading_rad;
   auto cue = [&](double relative) {
     const std::vector<double> h{start + relative, 0.0, 0.0};
-    return world.BehaviourCue(h);
+    return world.BehaviorCue(h);
   };
   EXPECT_NEAR(cue(0.0), 0.5, 1e-12);
   EXPECT_NEAR(cue(a / 2), 1.0 / 3, 1e-12);      // band edge left/straight
@@ -224,25 +224,25 @@ TEST(BehaviourCueTest, MapsTheFirstHeadingLinearlyAndClamps) {
   EXPECT_EQ(cue(-3 * a), 1.0);
   // Across the ±pi seam: a heading of -pi + 0.01 is 0.01 rad to the left of pi.
   const std::vector<double> seam{-kPi + 0.01};
-  EXPECT_NEAR(world.BehaviourCue(seam), 0.5 - 0.01 / (3 * a), 1e-12);
+  EXPECT_NEAR(world.BehaviorCue(seam), 0.5 - 0.01 / (3 * a), 1e-12);
 }
 
-TEST(BehaviourCueTest, AveragesTheFirstHeadingsWhenAskedTo) {
+TEST(BehaviorCueTest, AveragesTheFirstHeadingsWhenAskedTo) {
   SocialNavWorldOptions o;
   o.cue_num_headings = 2;
   const SocialNavWorld world(o);
   // Nominal pedestrians still land in the band centres (the anchors use the
   // same statistic).
-  EXPECT_NEAR(world.BehaviourCue(world.NominalHumanHeadings(HumanGoal::kRight)), 5.0 / 6, 1e-12);
+  EXPECT_NEAR(world.BehaviorCue(world.NominalHumanHeadings(HumanGoal::kRight)), 5.0 / 6, 1e-12);
   // Relative headings +0.1 and -0.1 average to straight ahead.
   const double start = o.human_start.heading_rad;
   const std::vector<double> h{start + 0.1, start - 0.1};
-  EXPECT_NEAR(world.BehaviourCue(h), 0.5, 1e-12);
+  EXPECT_NEAR(world.BehaviorCue(h), 0.5, 1e-12);
   const std::vector<double> one{start};
-  EXPECT_THAT(ErrorOf([&] { world.BehaviourCue(one); }),
+  EXPECT_THAT(ErrorOf([&] { world.BehaviorCue(one); }),
               HasSubstr("1 heading actions: needs at least cue_num_headings = 2"));
   const std::vector<double> nan{kNaN, 0.0};
-  EXPECT_THAT(ErrorOf([&] { world.BehaviourCue(nan); }), HasSubstr("human_headings_rad[0] = nan"));
+  EXPECT_THAT(ErrorOf([&] { world.BehaviorCue(nan); }), HasSubstr("human_headings_rad[0] = nan"));
 }
 
 }  // namespace
