@@ -24,6 +24,7 @@ void AddExampleCommand(CLI::App& app) {
     std::string out;
     ExampleOptions options;
     int threads = 0;
+    FlagBinder flags;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -34,14 +35,19 @@ void AddExampleCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output: a store (.db) or a JSON Lines file (.jsonl)")
       ->required();
   auto& o = args->options;
-  cmd->add_option("--scenes", o.scenes, "Number of scenes")->capture_default_str();
-  cmd->add_option("--duration", o.duration_s, "Scene length, seconds")->capture_default_str();
-  cmd->add_option("--replan-every", o.replan_every_steps, "Replanning period, steps")
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
+  flags.Bind("--scenes", &o.scenes, "scenes", "Number of scenes")->capture_default_str();
+  flags.Bind("--duration", &o.duration_s, "duration_s", "Scene length, seconds")
       ->capture_default_str();
-  cmd->add_option("--candidates", o.candidates, "Candidate trajectories per replan (K)")
+  flags
+      .Bind("--replan-every", &o.replan_every_steps, "replan_every_steps",
+            "Replanning period, steps")
       ->capture_default_str();
-  cmd->add_option("--horizon", o.horizon, "Planning horizon, steps (H)")->capture_default_str();
-  cmd->add_option("--humans", o.humans, "Human vehicles per scene")->capture_default_str();
+  flags.Bind("--candidates", &o.candidates, "candidates", "Candidate trajectories per replan (K)")
+      ->capture_default_str();
+  flags.Bind("--horizon", &o.horizon, "horizon", "Planning horizon, steps (H)")
+      ->capture_default_str();
+  flags.Bind("--humans", &o.humans, "humans", "Human vehicles per scene")->capture_default_str();
   AddSeedOption(cmd, &o.seed, "Seed; scene i uses seed + i");
   cmd->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
       ->capture_default_str();
@@ -49,7 +55,7 @@ void AddExampleCommand(CLI::App& app) {
     const ExampleOptions& opt = args->options;
     if (args->threads < 0)
       throw UsageError(fmt::format("example: --threads {}: must be >= 0", args->threads));
-    if (const auto why = opt.Validate(); !why.empty()) throw UsageError("example: " + why);
+    args->flags.Check("example: ", opt.Validate());
     const bool to_store = !(args->out.ends_with(".jsonl") || args->out.ends_with(".json"));
     if (args->out.ends_with(".json") && opt.scenes != 1) {
       throw UsageError(fmt::format(

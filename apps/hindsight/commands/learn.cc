@@ -133,6 +133,7 @@ void AddTrainPredictorCommand(CLI::App& app) {
     learned::TrainOptions options;
     double val_fraction = 0.1;
     std::uint64_t split_seed = 0;
+    FlagBinder flags;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -141,12 +142,13 @@ void AddTrainPredictorCommand(CLI::App& app) {
       "scenes, e.g. the `source` data of `hindsight simulate --behavior source --predictor cv\n"
       "--ego-noise 1 --no-replans`. Scenes are split into train / validation by a stable hash of\n"
       "their id. A checkpoint is written after every epoch (atomically); --resume continues it.");
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
   cmd->add_option("--data", args->data, "Store of scenes to learn from (.db)")->required();
   cmd->add_option("--out", args->out, "Model checkpoint to write (.pt)")->required();
-  cmd->add_option("--epochs", args->options.epochs, "Training epochs")->capture_default_str();
-  cmd->add_option("--batch-size", args->options.batch_size, "Scenes per batch")
+  flags.Bind("--epochs", &args->options.epochs, "epochs", "Training epochs")->capture_default_str();
+  flags.Bind("--batch-size", &args->options.batch_size, "batch_size", "Scenes per batch")
       ->capture_default_str();
-  cmd->add_option("--lr", args->options.lr, "Adam learning rate (cosine-decayed to 10 %)")
+  flags.Bind("--lr", &args->options.lr, "lr", "Adam learning rate (cosine-decayed to 10 %)")
       ->capture_default_str();
   AddSeedOption(cmd, &args->options.seed, "Seed of the initial weights and the shuffling");
   cmd->add_option("--loss", args->loss, "Loss terms: pred[,div][,ec]")->capture_default_str();
@@ -155,20 +157,23 @@ void AddTrainPredictorCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--split-seed", args->split_seed, "Seed of the train / validation split")
       ->capture_default_str();
-  cmd->add_option("--d-model", args->options.model.d_model, "Token width")->capture_default_str();
-  cmd->add_option("--layers", args->options.model.layers, "Attention layers")
+  flags.Bind("--d-model", &args->options.model.d_model, "model.d_model", "Token width")
       ->capture_default_str();
-  cmd->add_option("--hidden", args->options.model.hidden, "Hidden width")->capture_default_str();
-  cmd->add_option("--modes", args->options.model.modes, "K joint modes")->capture_default_str();
-  cmd->add_option("--threads", args->options.threads,
-                  "Workers for reading and featurising (training uses one torch thread)")
+  flags.Bind("--layers", &args->options.model.layers, "model.layers", "Attention layers")
+      ->capture_default_str();
+  flags.Bind("--hidden", &args->options.model.hidden, "model.hidden", "Hidden width")
+      ->capture_default_str();
+  flags.Bind("--modes", &args->options.model.modes, "model.modes", "K joint modes")
+      ->capture_default_str();
+  flags
+      .Bind("--threads", &args->options.threads, "threads",
+            "Workers for reading and featurising (training uses one torch thread)")
       ->capture_default_str();
   cmd->add_flag("--resume", args->options.resume, "Continue the checkpoint at --out, if there");
   cmd->callback([args] {
     CheckOutputExtension("--out", args->out, {".pt"});
     args->options.loss = ParseOption([&] { return learned::LossWeights::Parse(args->loss); });
-    if (const auto why = args->options.Validate(); !why.empty())
-      throw UsageError("train-predictor: " + why);
+    args->flags.Check("train-predictor: ", args->options.Validate());
     if (!(args->val_fraction >= 0.0 && args->val_fraction < 1.0))
       throw UsageError(fmt::format("--val-fraction {}: must be in [0, 1)", args->val_fraction));
     auto [train, val] = learned::SplitByScene(Load(args->data, {}, args->options.threads),
@@ -259,6 +264,7 @@ void AddFineTuneCommand(CLI::App& app) {
   struct Args {
     std::string model, data, scenes, out, loss = "pred", val_data;
     learned::FineTuneOptions options;
+    FlagBinder flags;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -266,24 +272,27 @@ void AddFineTuneCommand(CLI::App& app) {
       "Fine-tune a trained predictor on chosen scenes of a store (e.g. the high-regret scenes\n"
       "`hindsight mine` found), with everything but --unfreeze frozen (the paper: the second\n"
       "half of the future decoder, lr 5e-5, 25 epochs, prediction loss only).");
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
   cmd->add_option("--model", args->model, "Base checkpoint (.pt)")->required();
   cmd->add_option("--data", args->data, "Store holding the scenes (.db)")->required();
   cmd->add_option("--scenes", args->scenes,
                   "Scenes to train on: a file of ids (one per line) or a comma list")
       ->required();
-  cmd->add_option("--unfreeze", args->options.unfreeze,
-                  "Groups that train: decoder-last-half, decoder-last, decoder, mode-head, "
-                  "interaction, encoders, all (comma-separated)")
+  flags
+      .Bind("--unfreeze", &args->options.unfreeze, "unfreeze",
+            "Groups that train: decoder-last-half, decoder-last, decoder, mode-head, "
+            "interaction, encoders, all (comma-separated)")
       ->capture_default_str();
-  cmd->add_option("--lr", args->options.lr, "Adam learning rate (constant)")->capture_default_str();
-  cmd->add_option("--epochs", args->options.epochs, "Epochs")->capture_default_str();
-  cmd->add_option("--batch-size", args->options.batch_size, "Scenes per batch")
+  flags.Bind("--lr", &args->options.lr, "lr", "Adam learning rate (constant)")
+      ->capture_default_str();
+  flags.Bind("--epochs", &args->options.epochs, "epochs", "Epochs")->capture_default_str();
+  flags.Bind("--batch-size", &args->options.batch_size, "batch_size", "Scenes per batch")
       ->capture_default_str();
   cmd->add_option("--loss", args->loss, "Loss terms: pred[,div][,ec]")->capture_default_str();
   AddSeedOption(cmd, &args->options.seed, "Shuffling seed");
   cmd->add_option("--val-data", args->val_data,
                   "Store whose every scene is reported each epoch (e.g. source validation)");
-  cmd->add_option("--threads", args->options.threads, "Workers for reading and featurising")
+  flags.Bind("--threads", &args->options.threads, "threads", "Workers for reading and featurising")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Fine-tuned checkpoint to write (.pt)")->required();
   cmd->add_flag("--resume", args->options.resume,
@@ -291,8 +300,7 @@ void AddFineTuneCommand(CLI::App& app) {
   cmd->callback([args] {
     CheckOutputExtension("--out", args->out, {".pt"});
     args->options.loss = ParseOption([&] { return learned::LossWeights::Parse(args->loss); });
-    if (const auto why = args->options.Validate(); !why.empty())
-      throw UsageError("finetune: " + why);
+    args->flags.Check("finetune: ", args->options.Validate());
     // Checks the model file and the groups before any work (a bad value: exit 2).
     const auto [total, trainable] =
         ParseOption([&] { return learned::CountParameters(args->model, args->options.unfreeze); });

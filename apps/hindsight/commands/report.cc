@@ -17,6 +17,7 @@ void AddReportCommand(CLI::App& app) {
     std::string store, scores, out, top = "20", renders = "renders";
     std::vector<std::string> case_studies, figures;
     bool no_renders = false;
+    FlagBinder flags;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -42,10 +43,11 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_option("--top", args->top,
                   "Failure sets: a count N >= 1 or a fraction in (0, 1), as for mine --top")
       ->capture_default_str();
-  auto* renders =
-      cmd->add_option("--renders", args->renders,
-                      "Folder, next to the report, for the failure scenes' replan pages")
-          ->capture_default_str();
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
+  auto* renders = flags
+                      .Bind("--renders", &args->renders, "renders_dir",
+                            "Folder, next to the report, for the failure scenes' replan pages")
+                      ->capture_default_str();
   cmd->add_flag("--no-renders", args->no_renders, "Write no scene pages (and no links)")
       ->excludes(renders);
   cmd->add_option("--out", args->out, "The page to write (.html)")->required();
@@ -55,10 +57,7 @@ void AddReportCommand(CLI::App& app) {
     options.renders_dir = args->no_renders ? "" : args->renders;
     if (!args->no_renders && args->renders.empty())
       throw UsageError("report: --renders: must not be empty (use --no-renders for no pages)");
-    if (std::string why = options.Validate(); !why.empty()) {
-      if (why.starts_with("renders_dir = ")) why = "--renders " + why.substr(14);
-      throw UsageError("report: " + why);
-    }
+    args->flags.Check("report: ", options.Validate());
     CheckOutputExtension("--out", args->out, {".html"});
     const std::vector<std::filesystem::path> studies(args->case_studies.begin(),
                                                      args->case_studies.end());

@@ -52,6 +52,7 @@ void AddScoreCommand(CLI::App& app) {
     ScoreOptions options;
     std::string out, steps;
     bool quiet = false;
+    FlagBinder flags;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -65,13 +66,14 @@ void AddScoreCommand(CLI::App& app) {
   cmd->add_option("--metrics", args->metrics,
                   "Subset of grm,rm,ade,fde,trfd (or all); ade also gives minADE_k, fde minFDE_k")
       ->capture_default_str();
-  cmd->add_option("--beta", args->options.beta, "GRM rationality beta (>= 0)")
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
+  flags.Bind("--beta", &args->options.beta, "beta", "GRM rationality beta (>= 0)")
       ->capture_default_str();
-  cmd->add_option("--min-k", args->options.min_k, "k of minADE_k / minFDE_k")
+  flags.Bind("--min-k", &args->options.min_k, "min_k", "k of minADE_k / minFDE_k")
       ->capture_default_str();
-  cmd->add_option("--trfd-p", args->options.trfd_p, "TRFD quantile p: flag when q > 1 - p")
+  flags.Bind("--trfd-p", &args->options.trfd_p, "trfd_p", "TRFD quantile p: flag when q > 1 - p")
       ->capture_default_str();
-  cmd->add_option("--threads", args->options.threads, "Worker threads (0 = all cores)")
+  flags.Bind("--threads", &args->options.threads, "threads", "Worker threads (0 = all cores)")
       ->capture_default_str();
   AddPrecisionFlags(cmd, &args->options.precision);
   cmd->add_flag("--closed-loop", args->options.closed_loop,
@@ -85,7 +87,7 @@ void AddScoreCommand(CLI::App& app) {
     ScoreOptions opt = args->options;
     opt.metrics = ParseOption([&] { return MetricSet::Parse(args->metrics); });
     opt.keep_steps = !args->steps.empty();
-    if (const auto why = opt.Validate(); !why.empty()) throw UsageError("score: " + why);
+    args->flags.Check("score: ", opt.Validate());
     std::string rewards = RewardPrecisionName(opt.precision);
     if (opt.precision == RewardPrecision::kFloat32)  // HINDSIGHT_SIMD checked before any work
       rewards += fmt::format(" {}", SimdIsaName(ParseOption([] { return ActiveSimdIsa(); })));

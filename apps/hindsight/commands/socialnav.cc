@@ -69,8 +69,13 @@ struct StudyArgs {
   std::string candidates = "samples";
   double min_support = 1e-12;
   bool no_replay_check = false;
+  FlagBinder flags;
 
   void Add(CLI::App* cmd) {
+    flags = FlagBinder(cmd);
+    flags.Name("regret.box_half_width", "--delta");
+    flags.Name("regret.min_support_probability", "--min-support");
+    flags.Name("regret.kde.fixed_bandwidths", "--bandwidth");
     cmd->add_option("store", store, "Social-navigation store (.db)")->required();
     cmd->add_option("--planner", planner,
                     "Planner spec (default: the planner that simulated the store)");
@@ -120,9 +125,7 @@ struct StudyArgs {
     o.regret.kde = ParseFlag("--bandwidth", [&] { return ParseBandwidthSpec(bandwidth, 2); });
     o.candidates = ParseOption([&] { return socialnav::study::ParseCandidateSet(candidates); });
     o.check_replay = !no_replay_check;
-    if (std::string why = o.Validate(); !why.empty())
-      throw UsageError(
-          fmt::format("socialnav: {} (--delta {}, --min-support {})", why, delta, min_support));
+    flags.Check("socialnav: ", o.Validate());
     return o;
   }
 };
@@ -375,15 +378,16 @@ void AddRender(CLI::App* parent) {
       ->required()
       ->delimiter(',');
   cmd->add_option("--out", args->out, "The figure (.svg)")->required();
-  cmd->add_option("--max-samples", args->figure.max_samples_drawn,
-                  "Draw at most this many samples per deployment")
+  FlagBinder& flags = args->study.flags;  // the render flags join the study's
+  flags
+      .Bind("--max-samples", &args->figure.max_samples_drawn, "max_samples_drawn",
+            "Draw at most this many samples per deployment")
       ->capture_default_str();
-  cmd->add_option("--scale", args->figure.pixels_per_m, "Pixels per metre (10..200)")
+  flags.Bind("--scale", &args->figure.pixels_per_m, "pixels_per_m", "Pixels per metre (10..200)")
       ->capture_default_str();
   cmd->callback([args] {
     CheckOutputExtension("--out", args->out, {".svg"});
-    if (std::string why = args->figure.Validate(); !why.empty())
-      throw UsageError("socialnav render: " + why);
+    args->study.flags.Check("socialnav render: ", args->figure.Validate());
     const socialnav::study::NavScoreOptions options = args->study.Options();
     const auto [store, spec, planner] = args->study.Open();
     const std::vector<SocialNavDeployment> deployments = store.GetSome(args->scenes);

@@ -63,7 +63,7 @@ TEST_F(CaseStudyCliTest, RunsTheStudyAndResumesIt) {
 
   r = Run({"casestudy", "--model", "base.pt", "--out", "x", "--replicates", "0"});
   EXPECT_EQ(r.exit_code, kUsageError);
-  EXPECT_THAT(r.err, HasSubstr("replicates = 0"));
+  EXPECT_THAT(r.err, HasSubstr("casestudy: --replicates 0: must be in [1, 1000]"));
 }
 
 }  // namespace

@@ -462,11 +462,11 @@ TEST_F(CliTest, BadOptionValuesAreUsageErrors) {
   const std::string scene = SourcePath("docs/examples/minimal_scene.json");
   ExpectOneLineError(Run({"score", scene, "--metrics", "grm,nosuch"}), kUsageError,
                      {"--metrics", "nosuch"});
-  ExpectOneLineError(Run({"score", scene, "--beta", "-1"}), kUsageError, {"beta = -1"});
+  ExpectOneLineError(Run({"score", scene, "--beta", "-1"}), kUsageError, {"score: --beta -1"});
   ExpectOneLineError(Run({"score", scene, "--out", "scores.txt"}), kUsageError,
                      {"scores.txt", ".csv or .json"});
   ExpectOneLineError(Run({"example", "--out", "x.db", "--candidates", "0"}), kUsageError,
-                     {"candidates = 0"});
+                     {"example: --candidates 0: must be >= 1"});
   // Issue 14: these were accepted (a seed wrapped or saturated to 2^64 - 1,
   // an infinite duration wrote one-row scenes).
   for (const std::string seed : {"18446744073709551616", "1e23", "-1", "2.5", ""}) {
@@ -479,7 +479,7 @@ TEST_F(CliTest, BadOptionValuesAreUsageErrors) {
   ExpectOneLineError(Run({"example", "--out", "x.db", "--threads", "-1"}), kUsageError,
                      {"--threads -1: must be >= 0"});
   ExpectOneLineError(Run({"example", "--out", "x.db", "--duration", "inf"}), kUsageError,
-                     {"duration_s = inf"});
+                     {"example: --duration inf: must be at most 3600"});
   EXPECT_FALSE(fs::exists(Path("x.db")));
 
   RunOk({"score", scene, "--out", "scores.csv", "--quiet"});
