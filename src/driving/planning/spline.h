@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "core/types.h"
-#include "dynamics/dynamics.h"
 #include "driving/map/lane_geometry.h"
+#include "dynamics/dynamics.h"
 
 namespace hindsight {
 

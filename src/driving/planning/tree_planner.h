@@ -26,10 +26,10 @@
 #include <string>
 #include <vector>
 
-#include "dynamics/dynamics.h"
 #include "driving/map/lane_geometry.h"
 #include "driving/prediction/predictor.h"
 #include "driving/reward/tpp.h"
+#include "dynamics/dynamics.h"
 
 namespace hindsight {
 
