@@ -13,6 +13,7 @@
 #include "driving/io/scene_sources.h"
 #include "driving/io/store.h"
 #include "storage/atomic_file.h"
+#include "storage/id_list.h"
 
 namespace hindsight::cli {
 namespace {
@@ -28,17 +29,12 @@ std::string SomeIds(const std::vector<std::string>& known, const std::string& wa
     while (n < id.size() && n < wanted.size() && id[n] == wanted[n]) ++n;
     return n;
   };
-  std::vector<std::size_t> order(known.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return common(known[a]) > common(known[b]);
+  if (known.empty()) return "it has no scenes";
+  std::vector<std::string> nearest = known;
+  std::stable_sort(nearest.begin(), nearest.end(), [&](const std::string& a, const std::string& b) {
+    return common(a) > common(b);
   });
-  std::vector<std::string> shown;
-  for (std::size_t i = 0; i < order.size() && i < kIdsShown; ++i)
-    shown.push_back(fmt::format("\"{}\"", known[order[i]]));
-  if (shown.empty()) return "it has no scenes";
-  return fmt::format("known: {}{} ({} scene{})", fmt::join(shown, ", "),
-                     known.size() > shown.size() ? ", ..." : "", known.size(),
+  return fmt::format("known: {} ({} scene{})", QuoteSomeIds(nearest, kIdsShown), known.size(),
                      known.size() == 1 ? "" : "s");
 }
 
