@@ -35,8 +35,9 @@ struct TrainLoopOptions {
   double final_lr_fraction = 0.1;
   /// Largest global gradient norm (clipped above it); 0 = no clipping; finite, >= 0.
   double grad_clip = 5.0;
-  /// Seeds the initial weights (torch::manual_seed(seed)), the k-means
-  /// initialisation and the training noise; the minibatch order comes from
+  /// Seeds the training's own torch generator (the initial weights and the
+  /// training noise; never torch's process-wide generator) and the k-means
+  /// initialisation; the minibatch order comes from
   /// hindsight::Rng(DeriveSeed(seed, 1)). Same seed, same data, one thread:
   /// a bit-identical model.
   std::uint64_t seed = 0;

@@ -20,9 +20,12 @@ double Condition(bool sensor_bit) { return sensor_bit ? 1.0 : -1.0; }
 
 class CvaeNetImpl : public torch::nn::Module {
  public:
-  explicit CvaeNetImpl(const CvaeConfig& c) {
-    encoder = register_module("encoder", internal::Mlp(c.horizon + 1, c.hidden, 2 * c.latent_dim));
-    decoder = register_module("decoder", internal::Mlp(c.latent_dim + 1, c.hidden, 2 * c.horizon));
+  // With `init`, the weights are drawn from it (internal::Mlp).
+  explicit CvaeNetImpl(const CvaeConfig& c, at::Generator* init = nullptr) {
+    encoder =
+        register_module("encoder", internal::Mlp(c.horizon + 1, c.hidden, 2 * c.latent_dim, init));
+    decoder =
+        register_module("decoder", internal::Mlp(c.latent_dim + 1, c.hidden, 2 * c.horizon, init));
   }
   // q(z | x, c): x [B, T], c [B, 1] -> Gaussian over [B, L].
   Gaussian Posterior(const torch::Tensor& x, const torch::Tensor& c) {
@@ -81,8 +84,8 @@ CvaeTrainReport TrainCvae(std::span<const perception::PerceptionDemo> demos,
   }
   const auto X = internal::FloatTensor(x, {N, T}), C = internal::FloatTensor(c, {N, 1});
 
-  internal::BeginTraining(options.loop, "CvaeTrainOptions");
-  CvaeNet net(config);
+  at::Generator gen = internal::BeginTraining(options.loop, "CvaeTrainOptions");
+  CvaeNet net(config, &gen);
   CvaeTrainReport report;
   report.num_demos = N;
   report.parameters = internal::CountParameters(*net);
@@ -96,7 +99,8 @@ CvaeTrainReport TrainCvae(std::span<const perception::PerceptionDemo> demos,
   auto step = [&](const torch::Tensor& batch) {
     const auto xb = X.index_select(0, batch), cb = C.index_select(0, batch);
     const Gaussian q = net->Posterior(xb, cb);
-    const auto z = q.mean + torch::exp(q.log_std) * torch::randn_like(q.mean);
+    const auto z =
+        q.mean + torch::exp(q.log_std) * torch::randn(q.mean.sizes(), gen, q.mean.options());
     const auto nll = internal::GaussianNll(net->Decode(z, cb), xb).mean();
     const auto kl = internal::KlToStandardNormal(q).mean();
     internal::StepLoss loss;

@@ -11,7 +11,7 @@
 
 namespace hindsight::learned::planners::internal {
 
-torch::nn::Sequential Mlp(int in, int hidden, int out) {
+torch::nn::Sequential Mlp(int in, int hidden, int out, at::Generator* init) {
   torch::nn::Sequential s;
   int width = in;
   for (int l = 0; l < kHiddenLayers; ++l) {
@@ -20,6 +20,7 @@ torch::nn::Sequential Mlp(int in, int hidden, int out) {
     width = hidden;
   }
   s->push_back(torch::nn::Linear(width, out));
+  if (init != nullptr) learned::InitializeFrom(*init, *s);
   return s;
 }
 
@@ -95,10 +96,10 @@ std::int64_t CountParameters(const torch::nn::Module& model) {
 
 void UseOneThread() { learned::UseOneTorchThread(); }
 
-void BeginTraining(const TrainLoopOptions& loop, const std::string& what) {
+at::Generator BeginTraining(const TrainLoopOptions& loop, const std::string& what) {
   if (const std::string e = loop.Validate(); !e.empty()) ThrowInvalid("{}.loop.{}", what, e);
   UseOneThread();
-  torch::manual_seed(loop.seed);
+  return learned::SeededGenerator(loop.seed);
 }
 
 std::vector<EpochSummary> RunTrainingLoop(torch::nn::Module& model, std::vector<ParamGroup> groups,

@@ -32,8 +32,11 @@ inline constexpr int kHiddenLayers = 2;
 /// Bounds of every Gaussian head's log standard deviation (σ in [9e-4, 7.4]).
 inline constexpr double kMinLogStd = -7.0, kMaxLogStd = 2.0;
 
-/// in → hidden (kHiddenLayers linear + ReLU layers) → out (linear).
-torch::nn::Sequential Mlp(int in, int hidden, int out);
+/// in → hidden (kHiddenLayers linear + ReLU layers) → out (linear). With
+/// `init` its weights are drawn from it (learned::InitializeFrom), else
+/// LibTorch's default draws from the process-wide generator stay (a model
+/// file's weights replace them).
+torch::nn::Sequential Mlp(int in, int hidden, int out, at::Generator* init = nullptr);
 
 /// Data-dependent initialisation of `mlp`'s last (linear) layer: shifts and
 /// rescales it so that its outputs on `inputs` ([N, in], N >= 2) have zero
@@ -90,11 +93,12 @@ std::int64_t CountParameters(const torch::nn::Module& model);
 /// replay bit for bit.
 void UseOneThread();
 
-/// Validates `loop`, then uses one torch thread and calls
-/// torch::manual_seed(loop.seed): call before building the model, so that
-/// its initial weights come from the seed. Throws InvalidInput
+/// Validates `loop`, then uses one torch thread and returns the training's
+/// own generator, learned::SeededGenerator(loop.seed): the model's initial
+/// weights (Mlp with it) and every training draw come from it, never from
+/// torch's process-wide generator. Throws InvalidInput
 /// "<what>.loop.<field> ..." for bad options.
-void BeginTraining(const TrainLoopOptions& loop, const std::string& what);
+at::Generator BeginTraining(const TrainLoopOptions& loop, const std::string& what);
 
 /// The losses of one minibatch: `total` is minimised; `terms` are logged
 /// (per-example means; each reported as its mean over the epoch).

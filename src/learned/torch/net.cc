@@ -1,10 +1,12 @@
 #include "learned/torch/net.h"
 
+#include <ATen/CPUGeneratorImpl.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -34,33 +36,80 @@ torch::nn::Sequential Mlp(const std::vector<int>& widths, bool relu_last) {
   return s;
 }
 
+// LibTorch's kaiming_uniform_(w, a) with fan_in mode and leaky_relu gain,
+// the same arithmetic (torch/csrc/api/src/nn/init.cpp).
+void KaimingUniform(at::Generator& gen, torch::Tensor& w, double a) {
+  const double gain = std::sqrt(2.0 / (1 + std::pow(a, 2)));
+  const double std = gain / std::sqrt(static_cast<double>(w.size(1)));
+  const double bound = std::sqrt(3.0) * std;
+  w.uniform_(-bound, bound, gen);
+}
+
 }  // namespace
 
-PredictorNetImpl::PredictorNetImpl(const ModelConfig& config) : config_(config) {
+at::Generator SeededGenerator(std::uint64_t seed) {
+  return at::make_generator<at::CPUGeneratorImpl>(seed);
+}
+
+void InitializeFrom(at::Generator& gen, torch::nn::LinearImpl& layer) {
+  torch::NoGradGuard no_grad;
+  KaimingUniform(gen, layer.weight, std::sqrt(5));
+  if (layer.bias.defined()) {
+    const double bound = 1 / std::sqrt(static_cast<double>(layer.weight.size(1)));
+    layer.bias.uniform_(-bound, bound, gen);
+  }
+}
+
+void InitializeFrom(at::Generator& gen, torch::nn::MultiheadAttentionImpl& layer) {
+  torch::NoGradGuard no_grad;
+  HINDSIGHT_CHECK(layer.in_proj_weight.defined());  // one embedding size for q, k and v
+  InitializeFrom(gen, *layer.out_proj);
+  torch::Tensor& w = layer.in_proj_weight;  // [3 E, E]: fan_in E, fan_out 3 E
+  const double std = std::sqrt(2.0 / static_cast<double>(w.size(0) + w.size(1)));
+  const double a = std::sqrt(3.0) * std;
+  w.uniform_(-a, a, gen);
+  if (layer.in_proj_bias.defined()) {
+    layer.in_proj_bias.zero_();
+    layer.out_proj->bias.zero_();
+  }
+}
+
+void InitializeFrom(at::Generator& gen, torch::nn::SequentialImpl& layers) {
+  for (const auto& child : layers.children())
+    if (auto* linear = child->as<torch::nn::Linear>()) InitializeFrom(gen, *linear);
+}
+
+PredictorNetImpl::PredictorNetImpl(const ModelConfig& config, at::Generator* init)
+    : config_(config) {
   if (std::string e = config.Validate(); !e.empty()) ThrowInvalid("model config: {}", e);
   const int d = config.d_model, h = config.hidden, H = config.horizon;
   const int plan = H * kPlanValues;
-  agent_enc = register_module("agent_enc", Mlp({kAgentFeatures, h, d}, true));
-  ego_enc = register_module("ego_enc", Mlp({plan, h, d}, true));
-  fuse = register_module("fuse", Mlp({2 * d + kPoseValues, d, d}, false));
+  // Every layer drawn from `init` right after it is built: LibTorch's order.
+  auto drawn = [init](auto layer) {
+    if (init != nullptr) InitializeFrom(*init, *layer);
+    return layer;
+  };
+  agent_enc = register_module("agent_enc", drawn(Mlp({kAgentFeatures, h, d}, true)));
+  ego_enc = register_module("ego_enc", drawn(Mlp({plan, h, d}, true)));
+  fuse = register_module("fuse", drawn(Mlp({2 * d + kPoseValues, d, d}, false)));
   ego_token =
-      register_module("ego_token", Mlp({kHistoryRows * kHistoryValues + plan, h, d}, false));
+      register_module("ego_token", drawn(Mlp({kHistoryRows * kHistoryValues + plan, h, d}, false)));
   attn = register_module("attn", torch::nn::ModuleList());
   ffn = register_module("ffn", torch::nn::ModuleList());
   norm1 = register_module("norm1", torch::nn::ModuleList());
   norm2 = register_module("norm2", torch::nn::ModuleList());
   for (int l = 0; l < config.layers; ++l) {
-    attn->push_back(
-        torch::nn::MultiheadAttention(torch::nn::MultiheadAttentionOptions(d, config.heads)));
-    ffn->push_back(Mlp({d, 2 * d, d}, false));
+    attn->push_back(drawn(
+        torch::nn::MultiheadAttention(torch::nn::MultiheadAttentionOptions(d, config.heads))));
+    ffn->push_back(drawn(Mlp({d, 2 * d, d}, false)));
     norm1->push_back(torch::nn::LayerNorm(torch::nn::LayerNormOptions({d})));
     norm2->push_back(torch::nn::LayerNorm(torch::nn::LayerNormOptions({d})));
   }
-  mode_head = register_module("mode_head", Mlp({2 * d, d, config.modes}, false));
+  mode_head = register_module("mode_head", drawn(Mlp({2 * d, d, config.modes}, false)));
   std::vector<int> widths = {2 * d};
   for (int i = 0; i + 1 < config.decoder_layers; ++i) widths.push_back(h);
   widths.push_back(config.modes * H * 2);
-  decoder = register_module("decoder", Mlp(widths, false));
+  decoder = register_module("decoder", drawn(Mlp(widths, false)));
 }
 
 torch::Tensor PlanInAgentFrames(const torch::Tensor& ego_plan, const torch::Tensor& poses) {

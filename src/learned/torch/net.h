@@ -37,9 +37,30 @@ struct NetOutput {
   torch::Tensor positions;  ///< [N, A, K, H, 2] metres, each agent's own frame
 };
 
+/// A random generator of its own for one training: seeded with `seed`, it
+/// draws exactly what the process-wide generator draws after
+/// torch::manual_seed(seed), but nothing else in the process (another
+/// training, a user's torch code, a test) can move it.
+at::Generator SeededGenerator(std::uint64_t seed);
+
+/// LibTorch's default initialisation of a layer, drawn from `gen` instead of
+/// the process-wide generator, value for value and in LibTorch's order:
+/// Linear = weight kaiming_uniform_(a = √5), then bias U(±1/√fan_in);
+/// MultiheadAttention = its out_proj as a Linear (the draws LibTorch's
+/// constructor makes), then in_proj_weight xavier_uniform_, both biases 0;
+/// a Sequential = each of its Linear layers in order. A layer constructed
+/// right before and initialised with a generator seeded with s ends
+/// bit-identical to one constructed after torch::manual_seed(s) (tested).
+void InitializeFrom(at::Generator& gen, torch::nn::LinearImpl& layer);
+void InitializeFrom(at::Generator& gen, torch::nn::MultiheadAttentionImpl& layer);
+void InitializeFrom(at::Generator& gen, torch::nn::SequentialImpl& layers);
+
 class PredictorNetImpl : public torch::nn::Module {
  public:
-  explicit PredictorNetImpl(const ModelConfig& config);
+  /// With `init`, the weights are drawn from it (InitializeFrom, in the order
+  /// of construction); without, they keep LibTorch's draws from the
+  /// process-wide generator (a checkpoint's weights replace them anyway).
+  explicit PredictorNetImpl(const ModelConfig& config, at::Generator* init = nullptr);
   NetOutput forward(const Batch& batch);
   const ModelConfig& config() const { return config_; }
 

@@ -394,8 +394,8 @@ TrainReport TrainPredictor(const Dataset& train, const Dataset& val, const Train
   const std::vector<Prepared> train_data = Prepare(train, options.model.horizon, options.threads);
   const std::vector<Prepared> val_data = Prepare(val, options.model.horizon, options.threads);
 
-  torch::manual_seed(options.seed);
-  PredictorNet net(options.model);
+  at::Generator gen = SeededGenerator(options.seed);  // the initial weights; no other draw
+  PredictorNet net(options.model, &gen);
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(options.lr));
   Loop loop = LoopOf(options);
   const double lr = options.lr, f = options.final_lr_fraction;
@@ -447,7 +447,6 @@ TrainReport FineTune(const std::string& base_path, const Dataset& data, const Da
   std::vector<torch::Tensor> params;
   for (const auto& p : net->parameters())
     if (p.requires_grad()) params.push_back(p);
-  torch::manual_seed(options.seed);
   torch::optim::Adam opt(params, torch::optim::AdamOptions(options.lr));
   Loop loop = LoopOf(options);
   loop.lr = [lr = options.lr](int) { return lr; };

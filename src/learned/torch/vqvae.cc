@@ -36,12 +36,13 @@ std::vector<double> ContextFeatures(const SocialNavContext& c) {
 
 class VqVaeNetImpl : public torch::nn::Module {
  public:
-  explicit VqVaeNetImpl(const VqVaeConfig& c) {
+  // With `init`, the weights are drawn from it (internal::Mlp).
+  explicit VqVaeNetImpl(const VqVaeConfig& c, at::Generator* init = nullptr) {
     const int T2 = 2 * c.horizon;
-    encoder = register_module("encoder", internal::Mlp(T2, c.hidden, c.latent_dim));
+    encoder = register_module("encoder", internal::Mlp(T2, c.hidden, c.latent_dim, init));
     codebook = register_parameter("codebook", torch::zeros({c.num_codes, c.latent_dim}));
-    decoder = register_module("decoder", internal::Mlp(c.latent_dim, c.hidden, 2 * T2));
-    prior = register_module("prior", internal::Mlp(2, c.hidden, c.num_codes));
+    decoder = register_module("decoder", internal::Mlp(c.latent_dim, c.hidden, 2 * T2, init));
+    prior = register_module("prior", internal::Mlp(2, c.hidden, c.num_codes, init));
   }
   // E(x): [B, 2T] offsets -> [B, d] in (-1, 1).
   torch::Tensor Encode(const torch::Tensor& x) { return torch::tanh(encoder->forward(x)); }
@@ -150,8 +151,8 @@ VqVaeTrainReport TrainVqVae(std::span<const socialnav::SocialNavDemo> demos,
   const TrainingSet data = Tensors(demos, config);
   const int N = static_cast<int>(demos.size());
 
-  internal::BeginTraining(options.loop, "VqVaeTrainOptions");
-  VqVaeNet net(config);
+  at::Generator gen = internal::BeginTraining(options.loop, "VqVaeTrainOptions");
+  VqVaeNet net(config, &gen);
   {  // The codebook: k-means of the initial encoder's outputs, spread over
      // the latent by a data-dependent scale of the encoder's last layer.
     torch::NoGradGuard no_grad;
@@ -188,7 +189,7 @@ VqVaeTrainReport TrainVqVae(std::span<const socialnav::SocialNavDemo> demos,
     const auto codebook = (z_q - z_e.detach()).pow(2).sum(1).mean();
     const auto commitment = (z_e - z_q.detach()).pow(2).sum(1).mean();
     auto z = z_e + (z_q - z_e).detach();
-    if (noise > 0.0) z = z + noise * torch::randn_like(z);
+    if (noise > 0.0) z = z + noise * torch::randn(z.sizes(), gen, z.options());
     const auto nll = internal::GaussianNll(net->Decode(z), x).mean();
     const auto prior_ce = torch::nn::functional::cross_entropy(
         net->PriorLogits(data.context.index_select(0, batch)), k);

@@ -1,10 +1,12 @@
 // The CVAE perception planner: goal reaching per sensor bit (issue 5's
 // acceptance), the data's per-step spread, replay, contexts, options and
 // checkpoint files. One small model is trained once for the whole binary.
+#include <ATen/Context.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -13,6 +15,7 @@
 #include "learned/planners/evaluation.h"
 #include "learned/planners/test/trained_models.h"
 #include "learned/torch/cvae_sampler.h"
+#include "storage/atomic_file.h"
 
 namespace hindsight::learned::planners {
 namespace {
@@ -137,6 +140,25 @@ TEST(CvaeTrainingTest, RejectsBadInputsAndUnwritablePaths) {
   EXPECT_THAT(ErrorOf([&] { TrainCvae(short_demos, world, CvaeTrainOptions{}, TempPath("c.pt")); }),
               HasSubstr("demos[2] has 3 heading actions"));
   EXPECT_THROW(TrainCvae(demos, world, CvaeTrainOptions{}, "/nonexistent-dir/c.pt"), IoError);
+}
+
+TEST(CvaeTrainingTest, SameSeedWritesTheSameFileWhateverTorchsProcessWideSeed) {
+  const PerceptionWorld world;
+  const auto demos = world.Generate(200, 3);
+  CvaeTrainOptions o;
+  o.model.hidden = 16;
+  o.loop.epochs = 2;
+  const std::string a = TempPath("cvae_same_a.pt"), b = TempPath("cvae_same_b.pt");
+  at::manual_seed(1);
+  TrainCvae(demos, world, o, a);
+  at::manual_seed(2);  // the training's noise and weights come from its own generator
+  TrainCvae(demos, world, o, b);
+  EXPECT_EQ(ReadWholeFile(a), ReadWholeFile(b));
+  o.loop.seed = 1;
+  TrainCvae(demos, world, o, b);
+  EXPECT_NE(ReadWholeFile(a), ReadWholeFile(b));
+  std::filesystem::remove(a);
+  std::filesystem::remove(b);
 }
 
 TEST(CvaeCheckpointTest, BadFilesGiveClearErrors) {

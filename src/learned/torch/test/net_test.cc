@@ -99,6 +99,70 @@ TEST(PredictorNetTest, ZeroResidualIsConstantVelocity) {
   EXPECT_NEAR(o.positions[0][0][2][9][1].item<float>(), 0.0f, 1e-6);
 }
 
+// Training draws its initial weights from a generator of its own
+// (SeededGenerator + InitializeFrom): the same values LibTorch's default
+// initialisation draws after torch::manual_seed, so models trained before
+// the switch replay bit for bit, and nothing else in the process moves them.
+void ExpectSameParameters(torch::nn::Module& a, torch::nn::Module& b) {
+  const auto pa = a.named_parameters(), pb = b.named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_EQ(pa[i].key(), pb[i].key());
+    EXPECT_TRUE(torch::equal(pa[i].value(), pb[i].value())) << pa[i].key();
+  }
+}
+
+TEST(SeededGeneratorTest, InitialWeightsAreLibTorchsDrawnFromTheirOwnGenerator) {
+  UseOneTorchThread();
+  ModelConfig config = testing::TinyConfig();
+  config.layers = 2;  // two attention layers: their draws interleave with the feed-forward ones
+  for (std::uint64_t seed : {0u, 1u, 7u}) {
+    torch::manual_seed(seed);
+    PredictorNet process_wide(config);
+    at::Generator gen = SeededGenerator(seed);
+    torch::manual_seed(seed + 1000);  // the process-wide generator is elsewhere
+    torch::rand({17});
+    PredictorNet own(config, &gen);
+    ExpectSameParameters(*process_wide, *own);
+    // And the generator carries on where LibTorch's would: the next draw matches.
+    torch::manual_seed(seed);
+    PredictorNet again(config);
+    const torch::Tensor next = torch::randn({5, 3});
+    EXPECT_TRUE(torch::equal(torch::randn({5, 3}, gen, torch::kFloat), next));
+  }
+  // Another seed, other weights.
+  at::Generator a = SeededGenerator(1), b = SeededGenerator(2);
+  PredictorNet na(config, &a), nb(config, &b);
+  EXPECT_FALSE(torch::equal(na->parameters()[0], nb->parameters()[0]));
+}
+
+TEST(SeededGeneratorTest, EachLayerKindMatchesLibTorch) {
+  torch::manual_seed(3);
+  torch::nn::Linear linear(7, 5), no_bias(torch::nn::LinearOptions(4, 2).bias(false));
+  torch::nn::MultiheadAttention attn(torch::nn::MultiheadAttentionOptions(8, 2));
+  // Layers pushed one by one: a constructor's arguments are built in no set order.
+  auto two_layers = [] {
+    torch::nn::Sequential s;
+    s->push_back(torch::nn::Linear(3, 6));
+    s->push_back(torch::nn::ReLU());
+    s->push_back(torch::nn::Linear(6, 2));
+    return s;
+  };
+  torch::nn::Sequential seq = two_layers();
+  at::Generator gen = SeededGenerator(3);
+  torch::nn::Linear linear2(7, 5), no_bias2(torch::nn::LinearOptions(4, 2).bias(false));
+  torch::nn::MultiheadAttention attn2(torch::nn::MultiheadAttentionOptions(8, 2));
+  torch::nn::Sequential seq2 = two_layers();
+  InitializeFrom(gen, *linear2);
+  InitializeFrom(gen, *no_bias2);
+  InitializeFrom(gen, *attn2);
+  InitializeFrom(gen, *seq2);
+  ExpectSameParameters(*linear, *linear2);
+  ExpectSameParameters(*no_bias, *no_bias2);
+  ExpectSameParameters(*attn, *attn2);
+  ExpectSameParameters(*seq, *seq2);
+}
+
 TEST(PlanInAgentFramesTest, HandWorkedPoint) {
   // Agent at (10, 0) m heading +y; the ego plan point (10, 5) heading +x at 5 m/s.
   auto plan = torch::tensor({1.0f, 0.5f, 1.0f, 0.0f, 0.5f}).view({1, 1, 5});

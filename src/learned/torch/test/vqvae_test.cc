@@ -3,6 +3,7 @@
 // conditionals at fixed contexts, the data's spread), sampling (replay,
 // shape, contexts) and checkpoint files. One small model is trained once for
 // the whole binary (trained_models.h).
+#include <ATen/Context.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -122,6 +123,9 @@ TEST(VqVaeTrainingTest, SameSeedWritesTheSameFileAndCheckpointsAreAtomic) {
   std::vector<int> epochs_seen;
   TrainVqVae(demos, socialnav::SocialNavWorld(), o, a,
              [&](const EpochSummary& e) { epochs_seen.push_back(e.epoch); });
+  // The training draws from its own generator: moving torch's process-wide
+  // one in between changes nothing.
+  at::manual_seed(12345);
   TrainVqVae(demos, socialnav::SocialNavWorld(), o, b);
   EXPECT_EQ(epochs_seen, (std::vector<int>{1, 2}));
   EXPECT_EQ(Slurp(a), Slurp(b));
