@@ -65,7 +65,7 @@ include(cmake/HindsightModule.cmake)
 # torch-free sides load it with dlopen.
 set(modules
   core geometry dynamics metrics generative tracks storage report     # foundations
-  driving/map driving/log driving/reward driving/io driving/scoring
+  driving/map driving/log driving/reward driving/io driving/scoring driving/monitor
   driving/traffic driving/prediction driving/planning driving/scenarios driving/sim
   driving/example driving/report                                      # the driving domain
   socialnav/world perception socialnav/study                          # the reward-free domains
