@@ -4,12 +4,12 @@
 add_library(hindsight_cli STATIC run.cc cli.cc commands/data.cc commands/score.cc commands/sim.cc
                                  commands/render.cc commands/report.cc commands/learn.cc
                                  commands/genplan.cc commands/socialnav.cc commands/perception.cc
-                                 commands/casestudy.cc)
+                                 commands/casestudy.cc commands/monitor.cc)
 target_include_directories(hindsight_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hindsight_cli PUBLIC hindsight::io hindsight::scoring hindsight::example
                                            hindsight::sim hindsight::driving_report hindsight::prediction
                                            hindsight::learned hindsight::socialnav_study hindsight::perception hindsight::learned_planners
-                                           hindsight::casestudy hindsight::distributed CLI11::CLI11)
+                                           hindsight::casestudy hindsight::distributed hindsight::monitor CLI11::CLI11)
 add_executable(hindsight main.cc)
 target_link_libraries(hindsight PRIVATE hindsight_cli)
 set_target_properties(hindsight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -73,6 +73,7 @@ if(HINDSIGHT_BUILD_TESTS)
   endif()
   hindsight_cli_test(hindsight_socialnav_cli_test test/socialnav_cli_test.cc)  # socialnav
   hindsight_cli_test(hindsight_perception_cli_test test/perception_cli_test.cc)  # perception
+  hindsight_cli_test(hindsight_monitor_cli_test test/monitor_cli_test.cc)  # monitor train / eval
   # kill -9 at random moments, rerun until done: the same outputs. Labels "cli"
   # and "kill" (ctest -L kill), the second set once the tests are discovered:
   # gtest_discover_tests cannot pass a list-valued property in PRE_TEST mode.

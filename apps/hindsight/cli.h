@@ -129,5 +129,6 @@ void AddTrainCvaeCommand(CLI::App& app);
 void AddSocialNavCommand(CLI::App& app);
 void AddPerceptionCommand(CLI::App& app);
 void AddCaseStudyCommand(CLI::App& app);
+void AddMonitorCommand(CLI::App& app);
 
 }  // namespace hindsight::cli

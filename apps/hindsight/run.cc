@@ -97,6 +97,7 @@ int Run(int argc, char** argv, Communicator& ranks) {
   AddTrainCvaeCommand(app);
   AddSocialNavCommand(app);
   AddPerceptionCommand(app);
+  AddMonitorCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,7 +15,7 @@ namespace hindsight::cli {
 void AddReportCommand(CLI::App& app) {
   struct Args {
     std::string store, scores, out, top = "20", renders = "renders";
-    std::vector<std::string> case_studies, figures;
+    std::vector<std::string> case_studies, figures, monitors;
     bool no_renders = false;
     FlagBinder flags;
   };
@@ -38,6 +38,11 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_option("--figure", args->figures,
                   "An SVG figure to show in a \"Further figures\" section, as FILE.svg or\n"
                   "CAPTION=FILE.svg (repeatable; embedded, so the page stays self-contained)")
+      ->expected(1)
+      ->take_all();
+  cmd->add_option("--monitor", args->monitors,
+                  "A runtime-monitor evaluation (monitor eval --out EVAL.json) to show in a\n"
+                  "\"Runtime monitor\" section (repeatable)")
       ->expected(1)
       ->take_all();
   cmd->add_option("--top", args->top,
@@ -71,8 +76,9 @@ void AddReportCommand(CLI::App& app) {
         figures.push_back({f.substr(0, eq), f.substr(eq + 1)});
       CheckOutputExtension("--figure", figures.back().svg.string(), {".svg"});
     }
-    const DatasetReportSummary s =
-        WriteDatasetReport(args->store, args->scores, studies, args->out, options, figures);
+    const DatasetReportSummary s = WriteDatasetReport(
+        args->store, args->scores, studies, args->out, options, figures,
+        std::vector<std::filesystem::path>(args->monitors.begin(), args->monitors.end()));
     std::fprintf(stderr,
                  "report: wrote %s (%zu scenes, %zu failures, %zu case stud%s, %zu further "
                  "figure%s, %.1f KiB)",

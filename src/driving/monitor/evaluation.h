@@ -49,8 +49,10 @@ std::vector<double> MonitorScores(const MonitorDataset& data, const MonitorModel
 
 /// How `monitor train` labels and fits.
 struct MonitorTrainOptions {
-  double grm_threshold = 0.1;  ///< a replan is a failure when its GRM > this ([0, 1))
-  double alarm_fpr = 0.1;      ///< alarm thresholds: this false-positive rate on training ([0, 1])
+  /// A replan is a failure when its GRM > this ([0, 1)). 0.05: about the top
+  /// 5 % of the replans of the default simulated suite (docs/monitor.md).
+  double grm_threshold = 0.05;
+  double alarm_fpr = 0.1;  ///< alarm thresholds: this false-positive rate on training ([0, 1])
   std::vector<std::string> features;  ///< MonitorFeatureNames() subset; empty = all
   LogisticOptions fit;
 

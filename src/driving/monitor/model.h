@@ -56,9 +56,9 @@ LogisticModel LogisticFit(const std::vector<std::vector<double>>& x, const std::
 struct MonitorModel {
   std::vector<std::string> features;  ///< names (MonitorFeatureNames), in the model's order
   LogisticModel model;
-  double grm_threshold = 0.1;  ///< label: hindsight GRM > this
-  double beta = 1.0;           ///< Luce-Shepard beta of the labels and features
-  double alarm_fpr = 0.1;      ///< the alarm thresholds' false-positive rate on training
+  double grm_threshold = 0.05;  ///< label: hindsight GRM > this
+  double beta = 1.0;            ///< Luce-Shepard beta of the labels and features
+  double alarm_fpr = 0.1;       ///< the alarm thresholds' false-positive rate on training
   /// Alarm thresholds (a score >= threshold fires), fixed on training data:
   /// (name, threshold) for "monitor" and each baseline score.
   std::vector<std::pair<std::string, double>> alarm_thresholds;

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "driving/io/score_files.h"
 #include "driving/io/store.h"
+#include "driving/report/monitor_section.h"
 #include "metrics/overlap.h"
 #include "report/chart.h"
 #include "report/html.h"
@@ -528,6 +529,8 @@ std::string Header(const ScoreTable& t, const std::vector<double>& grm, const Mi
     items.push_back({fmt::format("casestudy-{}", i + 1),
                      fmt::format("Case study {}: {}", i + 1, in.case_studies[i].title)});
   if (!in.figures.empty()) items.push_back({"figures", "Further figures"});
+  for (std::size_t i = 0; i < in.monitors.size(); ++i)
+    items.push_back({fmt::format("monitor-{}", i + 1), "Runtime monitor"});
   for (const auto& [id, title] : items)
     out += fmt::format("<li><a href=\"#{}\">{}</a></li>\n", id, EscapeXml(title));
   out += "</ol>\n</nav>\n";
@@ -620,6 +623,8 @@ std::string RenderDatasetReportHtml(const ScoreTable& t, const DatasetReportInpu
     out += RenderCaseStudySection(in.case_studies[i], static_cast<int>(i) + 1);
 
   if (!in.figures.empty()) out += FiguresSection(in.figures);
+  for (std::size_t i = 0; i < in.monitors.size(); ++i)
+    out += RenderMonitorSection(in.monitors[i], static_cast<int>(i) + 1);
 
   out +=
       "<p class=\"note\">Written by hindsight report. Self-contained: no scripts, no external "
@@ -632,7 +637,8 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
                                         std::span<const std::filesystem::path> case_study_dirs,
                                         const std::filesystem::path& out,
                                         const DatasetReportOptions& options,
-                                        std::span<const ReportFigureFile> figures) {
+                                        std::span<const ReportFigureFile> figures,
+                                        std::span<const std::filesystem::path> monitors) {
   if (const std::string why = options.Validate(); !why.empty())
     ThrowInvalid("report options: {}", why);
   DatasetReportInputs in;
@@ -652,6 +658,7 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
   const std::set<std::string> known(ids.begin(), ids.end());
   for (const std::string& id : table.scenes) in.scenes_not_in_store += known.contains(id) ? 0 : 1;
   for (const auto& dir : case_study_dirs) in.case_studies.push_back(ReadCaseStudyTables(dir));
+  for (const auto& m : monitors) in.monitors.push_back(ReadMonitorEvaluation(m.string()));
 
   MineResult failures;
   try {

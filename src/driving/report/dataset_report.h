@@ -35,6 +35,7 @@
 #include <string_view>
 #include <vector>
 
+#include "driving/monitor/evaluation.h"
 #include "driving/report/casestudy_report.h"
 #include "driving/report/render.h"
 #include "metrics/failure_sets.h"
@@ -81,6 +82,9 @@ struct DatasetReportInputs {
   /// in the map is listed without a link.
   std::map<std::string, std::string> scene_pages;
   std::vector<ReportFigure> figures;  ///< further figures, in order
+  /// Runtime-monitor evaluations (`report --monitor`), one section each
+  /// (driving/report/monitor_section.h) [monitor-1, ...].
+  std::vector<MonitorEvaluation> monitors;
 };
 
 /// A further figure to read from a file: its caption (empty: the file's
@@ -131,6 +135,7 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
                                         std::span<const std::filesystem::path> case_study_dirs,
                                         const std::filesystem::path& out,
                                         const DatasetReportOptions& options,
-                                        std::span<const ReportFigureFile> figures = {});
+                                        std::span<const ReportFigureFile> figures = {},
+                                        std::span<const std::filesystem::path> monitors = {});
 
 }  // namespace hindsight
