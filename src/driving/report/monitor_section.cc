@@ -23,7 +23,7 @@ std::string WithInterval(double v, double lo, double hi) {
 // interval as a whisker; hindsight scores in grey.
 std::string AurocChart(const MonitorEvaluation& e, int index) {
   const double left = 140, right = 560, row_h = 26, top = 10;
-  const double height = top + row_h * static_cast<double>(e.scores.size()) + 36;
+  const double height = top + row_h * static_cast<double>(e.scores.size()) + 50;
   const LinearScale x{0.0, 1.0, left, right};
   std::string out = SvgOpenInline(right + 20, height, fmt::format("fig-monitor-auroc-{}", index),
                                   "AUROC of the monitor and the baselines");
@@ -56,19 +56,19 @@ std::string AurocChart(const MonitorEvaluation& e, int index) {
 }  // namespace
 
 std::string RenderMonitorSection(const MonitorEvaluation& e, int index) {
-  std::string out = fmt::format("<section id=\"monitor-{}\">\n<h2>Runtime monitor {}</h2>\n", index,
-                                index > 1 ? std::to_string(index) : "");
+  std::string out = fmt::format("<section id=\"monitor-{}\">\n<h2>Runtime monitor{}</h2>\n", index,
+                                index > 1 ? fmt::format(" {}", index) : "");
   out += fmt::format(
       "<p>Can a monitor tell, at planning time, that a replan will turn out to have high "
       "hindsight regret? Evaluated on <span class=\"id\">{}</span> ({} scenes, {} replans, {} "
-      "failures with GRM &gt; {}, base rate {}; {} scenes with a collision) with the model "
+      "failures with GRM &gt; {}, base rate {}; scenes with a collision: {}) with the model "
       "<span class=\"id\">{}</span>. <b>runtime</b> scores use only what the planner knew; "
       "<b>hindsight</b> ones (TRFD's q, the ADE against the observed future) are references. "
       "Alarm thresholds were fixed on the training replans at a false-positive rate of {}; "
       "intervals: 95% bootstrap over scenes ({} resamples).</p>\n",
-      EscapeXml(e.inputs), e.scenes, e.replans, e.positives, FormatSignificant(e.grm_threshold),
+      EscapeXml(e.inputs), e.scenes, e.replans, e.positives, fmt::format("{}", e.grm_threshold),
       FormatFixed(e.replans > 0 ? static_cast<double>(e.positives) / e.replans : 0.0, 3),
-      e.collision_scenes, EscapeXml(e.model), FormatSignificant(e.alarm_fpr), e.bootstrap);
+      e.collision_scenes, EscapeXml(e.model), fmt::format("{}", e.alarm_fpr), e.bootstrap);
   const std::vector<HtmlTableColumn> columns{
       {"score"},
       {"known"},

@@ -280,6 +280,39 @@ TEST(DatasetReportTest, CaseStudySectionsFollowInOrder) {
   EXPECT_THAT(html, HasSubstr("not testable at this N"));
 }
 
+// The runtime-monitor section (monitor_section.h): its table, chart and
+// importances, in the contents list, the page still well-formed.
+TEST(DatasetReportTest, MonitorSectionShowsTheEvaluation) {
+  MonitorEvaluation e;
+  e.inputs = "heldout.db";
+  e.model = "model.json";
+  e.scenes = 4, e.replans = 40, e.positives = 5, e.collision_scenes = 1;
+  e.grm_threshold = 0.05, e.alarm_fpr = 0.1, e.bootstrap = 20;
+  ScoreEvaluation monitor{"monitor", true, 0.875, 0.8, 0.9, 0.5, 0.4, 0.6};
+  monitor.warned = 1, monitor.collision_scenes = 1, monitor.median_lead_s = 1.5;
+  ScoreEvaluation trfd{"trfd_q", false, 0.75, std::nan(""), std::nan(""), 0.25, std::nan("")};
+  trfd.median_lead_s = std::nan("");
+  e.scores = {monitor, trfd};
+  e.importances = {{"min_gap_m", -2.5}, {"pred_grm", 0.25}};
+  DatasetReportInputs in = HandInputs();
+  in.monitors = {MonitorEvaluationFromJson(MonitorEvaluationToJson(e), "eval.json")};
+  const std::string html = RenderDatasetReportHtml(HandTable(), in, Top2());
+  const auto xml = testing::CheckXml(html);
+  ASSERT_TRUE(xml.ok()) << xml.error;
+  EXPECT_THAT(html, HasSubstr("<a href=\"#monitor-1\">Runtime monitor</a>"));
+  EXPECT_EQ(Count(html, "id=\"monitor-1\""), 1);
+  EXPECT_EQ(Count(html, "id=\"monitor-table-1\""), 1);
+  EXPECT_EQ(Count(html, "id=\"fig-monitor-auroc-1\""), 1);
+  EXPECT_EQ(Count(html, "id=\"monitor-importances-1\""), 1);
+  EXPECT_THAT(html, HasSubstr("0.875 <span class=\"note\">[0.800, 0.900]</span>"));
+  EXPECT_THAT(html, HasSubstr("<td class=\"n\">1/1</td>"));
+  EXPECT_THAT(html, HasSubstr("failures with GRM &gt; 0.05, base rate 0.125"));
+  EXPECT_THAT(html, HasSubstr("<td>min_gap_m</td>"));
+  EXPECT_THAT(html, HasSubstr("<h2>Runtime monitor</h2>"));
+  EXPECT_THAT(html, HasSubstr("<td class=\"n\">0.250</td>"));  // trfd_q's AUPRC, no interval
+  EXPECT_LT(html.find("id=\"failures\""), html.find("id=\"monitor-1\""));
+}
+
 TEST(DatasetReportTest, MissingColumnsAndDegenerateTables) {
   // Without ADE: a note instead of the scatter, the id kept.
   ScoreTable t = HandTable();
