@@ -86,8 +86,12 @@ void AddTrain(CLI::App* parent) {
     args->flags.Check("monitor train: ", args->train.Validate());
     CheckOutputExtension("--out", args->out, {".json"});
     const MonitorDataset data = Build(args->inputs, args->features_options, "monitor train");
-    const MonitorModel m =
-        TrainMonitor(data, args->train, args->features_options.beta, Joined(args->inputs));
+    MonitorModel m;
+    try {
+      m = TrainMonitor(data, args->train, args->features_options.beta, Joined(args->inputs));
+    } catch (const InvalidInput& e) {  // "... (grm_threshold = 0.99)" in the flags' terms
+      throw InvalidInput(args->flags.InFlagTerms(e.what()));
+    }
     SaveMonitorModel(m, args->out);
     std::vector<std::pair<std::string, double>> importances;
     for (std::size_t f = 0; f < m.features.size(); ++f)

@@ -73,6 +73,10 @@ TEST_F(MonitorCliTest, ErrorLines) {
                      {"bare.db", "has predictions"});
   EXPECT_FALSE(fs::exists(Path("m.json")));
   ExpectOneLineError(
+      Run({"monitor", "train", "train.db", "--out", "m.json", "--grm-threshold", "0.999"}),
+      kInvalidInput,
+      {"train.db", "labels are 0: both classes are needed", "--grm-threshold 0.999"});
+  ExpectOneLineError(
       Run({"monitor", "train", "train.db", "--out", "m.json", "--features", "pred_grm,no_such"}),
       kUsageError, {"--features no_such: unknown feature", "pred_grm"});
   ExpectOneLineError(
