@@ -64,6 +64,14 @@ double ReadNumber(const Json& j, const char* name, const std::string& source) {
   return v.get<double>();
 }
 
+// A count field: a whole number in [0, 2^53].
+std::size_t ReadCount(const Json& j, const char* name, const std::string& source) {
+  const double v = ReadNumber(j, name, source);
+  if (!(v >= 0 && v <= 9007199254740992.0 && v == std::floor(v)))
+    ThrowInvalid("{}: {}: must be a whole number >= 0", source, name);
+  return static_cast<std::size_t>(v);
+}
+
 }  // namespace
 
 double Auroc(std::span<const double> scores, std::span<const int> labels) {
@@ -378,13 +386,13 @@ MonitorEvaluation MonitorEvaluationFromJson(const std::string& text, const std::
   MonitorEvaluation e;
   if (j.contains("inputs") && j["inputs"].is_string()) e.inputs = j["inputs"];
   if (j.contains("model") && j["model"].is_string()) e.model = j["model"];
-  e.scenes = static_cast<std::size_t>(ReadNumber(j, "scenes", source));
-  e.replans = static_cast<std::size_t>(ReadNumber(j, "replans", source));
-  e.positives = static_cast<std::size_t>(ReadNumber(j, "positives", source));
-  e.collision_scenes = static_cast<std::size_t>(ReadNumber(j, "collision_scenes", source));
+  e.scenes = ReadCount(j, "scenes", source);
+  e.replans = ReadCount(j, "replans", source);
+  e.positives = ReadCount(j, "positives", source);
+  e.collision_scenes = ReadCount(j, "collision_scenes", source);
   e.grm_threshold = ReadNumber(j, "grm_threshold", source);
   e.alarm_fpr = ReadNumber(j, "alarm_fpr", source);
-  e.bootstrap = static_cast<int>(ReadNumber(j, "bootstrap", source));
+  e.bootstrap = static_cast<int>(std::min<std::size_t>(ReadCount(j, "bootstrap", source), 1 << 30));
   if (!j.contains("scores") || !j["scores"].is_array())
     ThrowInvalid("{}: scores: must be an array", source);
   for (const Json& s : j["scores"]) {
@@ -402,8 +410,8 @@ MonitorEvaluation MonitorEvaluationFromJson(const std::string& text, const std::
     v.threshold = ReadNumber(s, "threshold", source);
     v.recall = ReadNumber(s, "recall", source);
     v.alarm_rate = ReadNumber(s, "alarm_rate", source);
-    v.collision_scenes = static_cast<std::size_t>(ReadNumber(s, "collision_scenes", source));
-    v.warned = static_cast<std::size_t>(ReadNumber(s, "warned", source));
+    v.collision_scenes = ReadCount(s, "collision_scenes", source);
+    v.warned = ReadCount(s, "warned", source);
     v.median_lead_s = ReadNumber(s, "median_lead_s", source);
     v.mean_lead_s = ReadNumber(s, "mean_lead_s", source);
     v.false_alarm_scenes = ReadNumber(s, "false_alarm_scenes", source);

@@ -65,6 +65,14 @@ double Number(const Json& j, const char* name, const std::string& source) {
   return v.get<double>();
 }
 
+// A count field: a whole number in [0, 2^31).
+double Count(const Json& j, const char* name, const std::string& source) {
+  const double v = Number(j, name, source);
+  if (!(v >= 0 && v < 2147483648.0 && v == std::floor(v)))
+    Bad(source, name, "must be a whole number >= 0");
+  return v;
+}
+
 std::vector<double> Numbers(const Json& j, const char* name, const std::string& source,
                             std::size_t size) {
   const Json& v = Field(j, name, source);
@@ -264,12 +272,12 @@ MonitorModel MonitorModelFromJson(const std::string& text, const std::string& so
   if (j.contains("options")) {
     const Json& o = j["options"];
     m.options.l2 = Number(o, "l2", source);
-    m.options.max_iterations = static_cast<int>(Number(o, "max_iterations", source));
+    m.options.max_iterations = static_cast<int>(Count(o, "max_iterations", source));
     m.options.tolerance = Number(o, "tolerance", source);
   }
   if (j.contains("fit")) {
     const Json& f = j["fit"];
-    m.summary.iterations = static_cast<int>(Number(f, "iterations", source));
+    m.summary.iterations = static_cast<int>(Count(f, "iterations", source));
     m.summary.loss = Number(f, "loss", source);
     m.summary.converged =
         f.contains("converged") && f["converged"].is_boolean() && f["converged"].get<bool>();
@@ -277,9 +285,9 @@ MonitorModel MonitorModelFromJson(const std::string& text, const std::string& so
   if (j.contains("trained_on")) {
     const Json& t = j["trained_on"];
     if (t.contains("inputs") && t["inputs"].is_string()) m.trained_on = t["inputs"];
-    m.scenes = static_cast<std::size_t>(Number(t, "scenes", source));
-    m.replans = static_cast<std::size_t>(Number(t, "replans", source));
-    m.positives = static_cast<std::size_t>(Number(t, "positives", source));
+    m.scenes = static_cast<std::size_t>(Count(t, "scenes", source));
+    m.replans = static_cast<std::size_t>(Count(t, "replans", source));
+    m.positives = static_cast<std::size_t>(Count(t, "positives", source));
   }
   return m;
 }

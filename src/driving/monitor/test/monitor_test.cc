@@ -368,6 +368,12 @@ TEST(MonitorEvaluationTest, LeadTimeAndMeasuresOnAHandBuiltSet) {
   EXPECT_EQ(back.scores[0].auroc, s.auroc);
   EXPECT_TRUE(std::isnan(back.scores[1].median_lead_s));
   EXPECT_EQ(back.importances, e.importances);
+  // A count that is not a whole number is refused, naming the field.
+  std::string bad = MonitorEvaluationToJson(e);
+  bad.replace(bad.find("\"replans\": 7"), 12, "\"replans\": -1");
+  EXPECT_THAT([&] { MonitorEvaluationFromJson(bad, "eval.json"); },
+              ::testing::ThrowsMessage<InvalidInput>(
+                  HasSubstr("eval.json: replans: must be a whole number")));
 }
 
 TEST(MonitorTrainTest, OptionsAndAStoreWithoutPredictions) {
