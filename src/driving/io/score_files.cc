@@ -466,3 +466,13 @@ StepTable ReadStepTable(const std::filesystem::path& path, ScoreParams* params) 
 }
 
 }  // namespace hindsight
+
+namespace hindsight {
+
+std::string CsvQuoted(const std::string& field) { return CsvField(field); }
+std::vector<std::string> SplitCsvLine(std::string_view line, const std::string& where) {
+  return SplitCsv(line, where);
+}
+std::string ShortestDouble(double v) { return FormatDouble(v); }
+
+}  // namespace hindsight

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "metrics/score_table.h"
 
@@ -54,5 +55,18 @@ ScoreTable ReadScoreTable(const std::filesystem::path& path);
 void WriteStepTable(const StepTable& table, const ScoreParams& params,
                     const std::filesystem::path& path);
 StepTable ReadStepTable(const std::filesystem::path& path, ScoreParams* params = nullptr);
+
+}  // namespace hindsight
+
+namespace hindsight {
+
+/// The CSV helpers of the files above, for the other tables written beside
+/// them (driving/io/fdr_file.h): one field quoted RFC 4180 style when it holds
+/// ',' or '"', and one line split into fields (`where` prefixes the error of
+/// an unterminated quote).
+std::string CsvQuoted(const std::string& field);
+std::vector<std::string> SplitCsvLine(std::string_view line, const std::string& where);
+/// Shortest round-trip form of a double.
+std::string ShortestDouble(double v);
 
 }  // namespace hindsight

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/test/error_of.h"
+#include "driving/io/fdr_file.h"
 
 namespace hindsight {
 namespace {
@@ -171,6 +172,70 @@ TEST(ScoreFilesTest, RefusesToWriteInfinity) {
   t.values[1] = std::numeric_limits<double>::infinity();
   EXPECT_THAT(ErrorOf([&] { ScoreTableToCsv(t); }),
               HasSubstr("scene \"truck-0007\" column grm_avg = inf: values must be finite or NaN"));
+}
+
+}  // namespace
+}  // namespace hindsight
+
+namespace hindsight {
+namespace {
+
+FdrFile SmallFdrFile() {
+  FdrFile f;
+  f.column = "grm_avg";
+  f.q = 0.1;
+  f.m = 2;
+  f.n_ref = 19;
+  f.k = 1;
+  f.p_cutoff = 0.05;
+  f.score_cutoff = 0.19;
+  f.scores = "runs/scores with space.csv";
+  f.reference = "ref.csv";
+  f.rows = {{"odd,\"id\"", 0.5, 0.05, 0.05, true, 0.1},
+            {"low-0001", 0.01, 1.0, 0.1, false, 1.0},
+            {"none-0002", kNaN, kNaN, kNaN, false, kNaN}};
+  return f;
+}
+
+TEST(FdrFileTest, RoundTripsAndReadsAsCsv) {
+  const FdrFile f = SmallFdrFile();
+  const std::string csv = FdrFileToCsv(f);
+  EXPECT_THAT(csv, HasSubstr("# hindsight.fdr/1 column=grm_avg q=0.1 m=2 n_ref=19 k=1 "
+                             "p_cutoff=0.05 score_cutoff=0.19\n# scores: runs/scores with "
+                             "space.csv\n# reference: ref.csv\nscene,score,p,bh_threshold,"
+                             "flagged,q_value\n\"odd,\"\"id\"\"\",0.5,0.05,0.05,1,0.1\n"));
+  EXPECT_THAT(csv, HasSubstr("\nnone-0002,,,,0,\n"));
+  const FdrFile back = ParseFdrFileCsv(csv, "p.csv");
+  EXPECT_EQ(back.column, "grm_avg");
+  EXPECT_EQ(back.k, 1u);
+  EXPECT_EQ(back.scores, f.scores);
+  EXPECT_EQ(back.reference, f.reference);
+  ASSERT_EQ(back.rows.size(), 3u);
+  EXPECT_EQ(back.rows[0].scene, "odd,\"id\"");
+  EXPECT_TRUE(back.rows[0].flagged);
+  EXPECT_TRUE(std::isnan(back.rows[2].p));
+  EXPECT_EQ(FdrFileToCsv(back), csv);
+  FdrFile all = f;
+  all.score_cutoff = -std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isinf(ParseFdrFileCsv(FdrFileToCsv(all), "p.csv").score_cutoff));
+}
+
+TEST(FdrFileTest, RefusesMalformedFiles) {
+  const std::string csv = FdrFileToCsv(SmallFdrFile());
+  std::string bad_p = csv;
+  bad_p.replace(bad_p.find(",0.05,0.05,1"), 12, ",1.5,0.05,1");
+  EXPECT_THAT(ErrorOf([&] { ParseFdrFileCsv(bad_p, "p.csv"); }),
+              HasSubstr("p.csv:5: column p = \"1.5\": must be a number in [0, 1] or empty"));
+  std::string bad_k = csv;
+  bad_k.replace(bad_k.find("k=1"), 3, "k=2");
+  EXPECT_THAT(ErrorOf([&] { ParseFdrFileCsv(bad_k, "p.csv"); }),
+              HasSubstr("k = 2 on the first line, but 1 rows are flagged"));
+  EXPECT_THAT(ErrorOf([&] { ParseFdrFileCsv("# hindsight.scores/1\n", "p.csv"); }),
+              HasSubstr("must start with \"# hindsight.fdr/1\""));
+  EXPECT_THAT(
+      ErrorOf([&] { ParseFdrFileCsv("# hindsight.fdr/1 column=x q=0.1\nscene,p\n", "p.csv"); }),
+      HasSubstr("p.csv:2: header"));
+  EXPECT_THAT(ErrorOf([&] { ReadFdrFile("p.json"); }), HasSubstr("must end in .csv"));
 }
 
 }  // namespace
