@@ -117,6 +117,7 @@ void AddExportCommand(CLI::App& app);
 void AddCheckCommand(CLI::App& app);
 void AddScoreCommand(CLI::App& app);
 void AddMineCommand(CLI::App& app);
+void AddMineCheckCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);

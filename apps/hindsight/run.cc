@@ -85,6 +85,7 @@ int Run(int argc, char** argv, Communicator& ranks) {
   AddCheckCommand(app);
   AddScoreCommand(app);
   AddMineCommand(app);
+  AddMineCheckCommand(app);
   AddCompareCommand(app);
   AddSimulateCommand(app);
   AddRenderCommand(app);

@@ -14,7 +14,7 @@ namespace hindsight::cli {
 
 void AddReportCommand(CLI::App& app) {
   struct Args {
-    std::string store, scores, out, top = "20", renders = "renders";
+    std::string store, scores, out, top = "20", renders = "renders", fdr;
     std::vector<std::string> case_studies, figures;
     bool no_renders = false;
     FlagBinder flags;
@@ -40,6 +40,9 @@ void AddReportCommand(CLI::App& app) {
                   "CAPTION=FILE.svg (repeatable; embedded, so the page stays self-contained)")
       ->expected(1)
       ->take_all();
+  cmd->add_option("--fdr", args->fdr,
+                  "The p-value file of mine --reference --fdr --pvalues (.csv): a section with\n"
+                  "the calibrated failure set next to the --top set");
   cmd->add_option("--top", args->top,
                   "Failure sets: a count N >= 1 or a fraction in (0, 1), as for mine --top")
       ->capture_default_str();
@@ -71,8 +74,8 @@ void AddReportCommand(CLI::App& app) {
         figures.push_back({f.substr(0, eq), f.substr(eq + 1)});
       CheckOutputExtension("--figure", figures.back().svg.string(), {".svg"});
     }
-    const DatasetReportSummary s =
-        WriteDatasetReport(args->store, args->scores, studies, args->out, options, figures);
+    const DatasetReportSummary s = WriteDatasetReport(args->store, args->scores, studies, args->out,
+                                                      options, figures, args->fdr);
     std::fprintf(stderr,
                  "report: wrote %s (%zu scenes, %zu failures, %zu case stud%s, %zu further "
                  "figure%s, %.1f KiB)",

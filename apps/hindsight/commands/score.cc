@@ -1,9 +1,11 @@
-// `hindsight score`, `mine`, `compare`: the metrics over logs, and their failure sets.
+// `hindsight score`, `mine`, `mine-check`, `compare`: the metrics over logs, and their
+// failure sets.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 
@@ -12,10 +14,12 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "distributed/score_ranks.h"
+#include "driving/io/fdr_file.h"
 #include "driving/io/scene_sources.h"
 #include "driving/io/score_files.h"
 #include "driving/reward/simd.h"
 #include "driving/scoring/scorer.h"
+#include "metrics/conformal.h"
 #include "metrics/failure_sets.h"
 #include "metrics/score_table.h"
 #include "storage/failure_list.h"
@@ -138,38 +142,205 @@ void AddScoreCommand(CLI::App& app) {
 void AddMineCommand(CLI::App& app) {
   struct Args {
     std::string scores, metric = "grm", top = "0.2", aggregate = "mean", out;
+    std::string reference, fdr, pvalues;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "mine",
       "The failure set: the scenes with the highest score of a metric (ties by scene id).\n"
       "--top F (0 < F < 1) takes ceil(F x N) scenes, --top N (an integer) takes N.\n"
+      "--reference REF --fdr Q instead: each scene's conformal p-value against the reference\n"
+      "scenes' scores (a suite where prediction is as good as it gets, e.g. simulate --behavior\n"
+      "source) and the scenes Benjamini-Hochberg flags at false-discovery rate Q (docs/fdr.md).\n"
       "Scenes where the metric has no value (e.g. ADE without predictions) are never mined.");
   AddScoresInput(cmd, &args->scores, &args->top, &args->aggregate);
   cmd->add_option("--metric", args->metric, "grm, rm, ade, fde, minade, minfde or trfd")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Write the mined scene ids, one per line");
-  cmd->callback([args] {
-    const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
+  auto* reference = cmd->add_option(
+      "--reference", args->reference,
+      "Score table of the reference scenes (score --out), scored with the same options");
+  auto* fdr = cmd->add_option("--fdr", args->fdr,
+                              "False-discovery rate in (0, 1): flag by conformal p-value and BH");
+  auto* pvalues = cmd->add_option(
+      "--pvalues", args->pvalues,
+      "With --fdr: write every scene's score, p, bh_threshold, flagged, q_value (.csv)");
+  fdr->needs(reference);
+  reference->needs(fdr);
+  pvalues->needs(fdr);
+  fdr->excludes(cmd->get_option("--top"));
+  cmd->callback([args, fdr] {
     const Aggregate aggregate =
         ParseFlag("--aggregate", [&] { return ParseAggregate(args->aggregate); });
     ParseFlag("--metric", [&] { return RankingColumn(args->metric, aggregate); });
-    const ScoreTable t = ReadScoreTable(args->scores);
-    const MineResult mined =
-        OnTable(args->scores, [&] { return MineTable(t, args->metric, top, aggregate); });
-    std::vector<std::vector<std::string>> rows;
-    for (std::size_t r = 0; r < mined.scenes.size(); ++r) {
-      const MinedScene& m = mined.scenes[r];
-      rows.push_back({fmt::format("{}", r + 1), t.scenes[m.index], Cell(m.score)});
-    }
-    PrintTable({"rank", "scene", mined.column}, rows);
-    std::fprintf(stderr, "mine: %zu of %zu scored scenes by %s (--top %s)\n", mined.scenes.size(),
-                 mined.num_scored, mined.column.c_str(), args->top.c_str());
-    if (!args->out.empty()) {
-      std::vector<std::string> ids;
+    std::vector<std::string> ids;
+    if (fdr->count() > 0) {
+      FdrOptions options;
+      options.q = ParseFlag("--fdr", [&] { return ParseFdrLevel(args->fdr); });
+      options.metric = args->metric;
+      options.aggregate = aggregate;
+      CheckOutputExtension("--pvalues", args->pvalues, {".csv"});
+      const ScoreTable t = ReadScoreTable(args->scores);
+      const ScoreTable ref = ReadScoreTable(args->reference);
+      const FdrResult r = OnTable(fmt::format("{} against {}", args->scores, args->reference),
+                                  [&] { return MineFdr(t, ref, options); });
+      std::vector<std::vector<std::string>> rows;
+      for (std::size_t rank = 0; rank < r.flagged.size(); ++rank) {
+        const FdrScene& s = r.scenes[r.flagged[rank]];
+        rows.push_back({fmt::format("{}", rank + 1), t.scenes[s.index], Cell(s.score), Cell(s.p, 6),
+                        Cell(s.adjusted, 4)});
+      }
+      PrintTable({"rank", "scene", r.column, "p", "q_value"}, rows);
+      if (!r.warning.empty()) std::fprintf(stderr, "mine: warning: %s\n", r.warning.c_str());
+      std::string cutoff = "nothing flagged";
+      if (r.k > 0)
+        cutoff = fmt::format("p <= {:.4g}, i.e. {} > {:.4g}", r.p_cutoff, r.column, r.score_cutoff);
+      std::string left_out;
+      if (r.unscored > 0)
+        left_out += fmt::format("; {} scene{} without a {} value, never flagged", r.unscored,
+                                r.unscored == 1 ? "" : "s", r.column);
+      if (r.reference_unscored > 0)
+        left_out += fmt::format("; {} reference scene{} without a value left out",
+                                r.reference_unscored, r.reference_unscored == 1 ? "" : "s");
+      std::fprintf(stderr,
+                   "mine: BH at q = %g flags %zu of m = %zu scenes by %s against n_ref = %zu "
+                   "reference scenes (%s)%s\n",
+                   r.q, r.k, r.m, r.column.c_str(), r.n_ref, cutoff.c_str(), left_out.c_str());
+      if (!args->pvalues.empty())
+        WriteFdrFile(MakeFdrFile(t, r, args->scores, args->reference), args->pvalues);
+      for (const std::size_t i : r.flagged) ids.push_back(t.scenes[i]);
+    } else {
+      const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
+      const ScoreTable t = ReadScoreTable(args->scores);
+      const MineResult mined =
+          OnTable(args->scores, [&] { return MineTable(t, args->metric, top, aggregate); });
+      std::vector<std::vector<std::string>> rows;
+      for (std::size_t r = 0; r < mined.scenes.size(); ++r) {
+        const MinedScene& m = mined.scenes[r];
+        rows.push_back({fmt::format("{}", r + 1), t.scenes[m.index], Cell(m.score)});
+      }
+      PrintTable({"rank", "scene", mined.column}, rows);
+      std::fprintf(stderr, "mine: %zu of %zu scored scenes by %s (--top %s)\n", mined.scenes.size(),
+                   mined.num_scored, mined.column.c_str(), args->top.c_str());
       for (const MinedScene& m : mined.scenes) ids.push_back(t.scenes[m.index]);
-      WriteFailureList(args->out, ids);
     }
+    if (!args->out.empty()) WriteFailureList(args->out, ids);
+  });
+}
+
+void AddMineCheckCommand(CLI::App& app) {
+  struct Args {
+    std::string pool, deployment, metric = "grm", aggregate = "mean", top = "20";
+    std::vector<double> q = {0.05, 0.1, 0.2};
+    std::vector<std::size_t> planted = {5, 10, 20};
+    FdrCheckOptions options;
+    FlagBinder flags;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "mine-check",
+      "Check mine --reference --fdr on real scores (docs/fdr.md): draw --splits random\n"
+      "reference/test splits of one pool of reference scenes (e.g. simulate --behavior source,\n"
+      "then score) and report (1) under the global null, the fraction of splits with any scene\n"
+      "flagged against q plus its binomial 95 % margin; (2) with --plant deployment scenes mixed\n"
+      "into each test set, how many BH finds and the realised false-discovery proportion; (3) the\n"
+      "deployment table against the whole pool next to mine --top.");
+  cmd->add_option("pool", args->pool, "Score table of the reference pool (score --out)")
+      ->required();
+  cmd->add_option("--deployment", args->deployment,
+                  "Score table of the deployment suite: planted scenes and section (3)")
+      ->required();
+  cmd->add_option("--metric", args->metric, "grm, rm, ade, fde, minade, minfde or trfd")
+      ->capture_default_str();
+  cmd->add_option("--aggregate", args->aggregate, "mean (AvgReg) or worst (WstReg)")
+      ->check(CLI::IsMember({"mean", "worst"}))
+      ->capture_default_str();
+  FlagBinder& flags = args->flags = FlagBinder(cmd);
+  flags.Bind("--fdr", &args->q, "q", "False-discovery rates, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  flags.Bind("--splits", &args->options.splits, "splits", "Random reference/test splits")
+      ->capture_default_str();
+  flags.Bind("--test", &args->options.test_size, "test_size", "Scenes per test set")
+      ->capture_default_str();
+  flags
+      .Bind("--plant", &args->planted, "planted",
+            "Deployment scenes planted per test set, comma-separated counts")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--top", args->top, "Section (3): mine's --top set to compare with")
+      ->capture_default_str();
+  AddSeedOption(cmd, &args->options.seed, "Seed of the splits (split r: stream r)");
+  cmd->callback([args] {
+    const Aggregate aggregate =
+        ParseFlag("--aggregate", [&] { return ParseAggregate(args->aggregate); });
+    ParseFlag("--metric", [&] { return RankingColumn(args->metric, aggregate); });
+    const TopSpec top = ParseOption([&] { return TopSpec::Parse(args->top); });
+    FdrCheckOptions options = args->options;
+    options.q = args->q;
+    options.planted = args->planted;
+    args->flags.Check("mine-check: ", options.Validate());
+    const ScoreTable pool = ReadScoreTable(args->pool);
+    const ScoreTable deployment = ReadScoreTable(args->deployment);
+    const auto start = std::chrono::steady_clock::now();
+    const FdrTableCheck t = OnTable(fmt::format("{} / {}", args->pool, args->deployment), [&] {
+      return CheckFdrTables(pool, deployment, args->metric, aggregate, options, top);
+    });
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const FdrCheck& c = t.check;
+    std::printf(
+        "(1) Global null: %d random splits of the %zu pool scenes with a %s value into %zu test "
+        "and %zu reference scenes\n",
+        options.splits, c.pool, t.column.c_str(), c.test_size, c.reference_size);
+    std::vector<std::vector<std::string>> rows;
+    for (const FdrNullRow& r : c.null) {
+      rows.push_back({Cell(r.q, 2), fmt::format("{}", r.any_flagged), Cell(r.fwer, 3),
+                      Cell(r.margin, 3), Cell(r.q + r.margin, 3), Cell(r.mean_flagged, 3),
+                      fmt::format("{}", MinFlaggable(c.test_size, c.reference_size, r.q)),
+                      r.holds ? "yes" : "NO"});
+    }
+    PrintTable({"q", "splits_with_any_flag", "fwer", "margin95", "q+margin", "flagged_per_split",
+                "min_flaggable", "holds"},
+               rows);
+    std::printf("(the splits share scenes, so they are not independent: the margin is nominal)\n");
+    if (!c.power.empty()) {
+      std::printf(
+          "\n(2) Planted: deployment scenes (of %zu with a value) replace pool scenes in "
+          "each test set of %zu\n",
+          c.alternatives, c.test_size);
+      rows.clear();
+      for (const FdrPowerRow& r : c.power) {
+        rows.push_back({Cell(r.q, 2), fmt::format("{}", r.planted), Cell(r.mean_found, 2),
+                        Cell(r.power, 3), Cell(r.mean_false, 3), Cell(r.fdr, 4),
+                        Cell(r.fdr_margin, 4), Cell(r.bound, 4), r.holds ? "yes" : "NO"});
+      }
+      PrintTable({"q", "planted", "found", "power", "false_flags", "mean_fdp", "margin95",
+                  "bound_q*m0/m", "holds"},
+                 rows);
+    }
+    std::printf(
+        "\n(3) The deployment table (%zu scenes) against the whole pool (%zu), next to "
+        "mine --top %s\n",
+        deployment.scenes.size(), c.pool, args->top.c_str());
+    rows.clear();
+    for (const FdrVersusTop& v : t.versus_top) {
+      rows.push_back({Cell(v.q, 2), fmt::format("{}", v.flagged), Cell(v.p_cutoff, 6),
+                      Cell(v.score_cutoff, 4), fmt::format("{}", v.top),
+                      fmt::format("{}", v.both)});
+    }
+    PrintTable({"q", "flagged", "p_cutoff", "score_cutoff", "top", "both"}, rows);
+    for (const FdrVersusTop& v : t.versus_top) {
+      std::vector<std::string> only_flagged, only_top;
+      for (const std::size_t i : v.only_flagged) only_flagged.push_back(deployment.scenes[i]);
+      for (const std::size_t i : v.only_top) only_top.push_back(deployment.scenes[i]);
+      std::printf("q = %g: flagged, not in the top set (%zu): %s\n", v.q, only_flagged.size(),
+                  fmt::format("{}", fmt::join(only_flagged, " ")).c_str());
+      std::printf("q = %g: in the top set, not flagged (%zu): %s\n", v.q, only_top.size(),
+                  fmt::format("{}", fmt::join(only_top, " ")).c_str());
+    }
+    std::fprintf(stderr, "mine-check: %d splits x %zu levels in %.2f s\n", options.splits,
+                 options.q.size(), seconds);
   });
 }
 

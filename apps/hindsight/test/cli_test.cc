@@ -583,7 +583,12 @@ TEST_F(CliTest, HelpOfEverySubcommandListsItsOptions) {
       {"score",
        {"inputs", "--metrics", "--beta", "--min-k", "--trfd-p", "--threads", "--exact", "--out",
         "--steps", "--quiet", "--closed-loop"}},
-      {"mine", {"scores", "--metric", "--top", "--aggregate", "--out"}},
+      {"mine",
+       {"scores", "--metric", "--top", "--aggregate", "--out", "--reference", "--fdr",
+        "--pvalues"}},
+      {"mine-check",
+       {"pool", "--deployment", "--metric", "--aggregate", "--fdr", "--splits", "--test", "--plant",
+        "--top", "--seed"}},
       {"compare", {"scores", "--top", "--aggregate", "--metrics"}},
   };
   for (const auto& [command, names] : options) {
@@ -930,6 +935,172 @@ TEST_F(CliTest, ReportWritesOnePageWithItsSceneLinksAndFurtherFigures) {
   EXPECT_EQ(fake.exit_code, kInvalidInput);
   EXPECT_THAT(fake.err, HasSubstr("fake.svg: not an SVG document"));
   EXPECT_FALSE(fs::exists(Path("r2.html")));
+}
+
+// ---------------------------------------------------------------------------
+// mine --reference --fdr: conformal p-values and Benjamini-Hochberg
+// (docs/fdr.md), on hand-written tables with values worked out by hand and
+// on example stores end to end.
+
+// A score table: `rows` of (scene, grm_avg, grm_wst), "" for no value.
+std::string ScoresCsv(const std::vector<std::vector<std::string>>& rows, double beta = 1) {
+  std::string text = "# hindsight.scores/1 beta=" + std::to_string(static_cast<int>(beta)) +
+                     " min_k=5 trfd_p=0.2 metrics=grm source=hand.db\nscene,grm_avg,grm_wst\n";
+  for (const auto& r : rows) text += r[0] + "," + r[1] + "," + r[2] + "\n";
+  return text;
+}
+
+// The reference 0.01, ..., n / 100 (grm_wst twice that).
+std::string ReferenceCsv(int n, double beta = 1) {
+  std::vector<std::vector<std::string>> rows;
+  for (int i = 1; i <= n; ++i)
+    rows.push_back(
+        {"r" + std::to_string(i), std::to_string(i / 100.0), std::to_string(2 * i / 100.0)});
+  return ScoresCsv(rows, beta);
+}
+
+TEST_F(CliTest, MineFdrFlagsWhatBenjaminiHochbergSelects) {
+  WriteFile(Path("test.csv"), ScoresCsv({{"a", "0.5", "0.9"},
+                                         {"b", "0.3", "0.6"},
+                                         {"c", "0.15", "0.2"},
+                                         {"d", "", ""},
+                                         {"e", "0.05", "0.1"}}));
+  WriteFile(Path("ref.csv"), ReferenceCsv(19));
+  // n_ref = 19: p = (1 + #{ref >= s}) / 20 = 0.05, 0.05, 0.3, -, 0.8; m = 4
+  // (d has no value); q = 0.2: lines 0.05, 0.1, 0.15, 0.2; the tied 0.05s
+  // have rank 2 and pass 0.1, 0.3 > 0.15, 0.8 > 0.2: a and b. Adjusted:
+  // 4 x 0.8 / 4 = 0.8, 4 x 0.3 / 3 = 0.4, 4 x 0.05 / 2 = 0.1.
+  const RunResult r = RunOk({"mine", "test.csv", "--reference", "ref.csv", "--fdr", "0.2",
+                             "--pvalues", "p.csv", "--out", "flagged.txt"});
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 3u) << r.out;
+  EXPECT_THAT(Words(lines[0]), ElementsAre("rank", "scene", "grm_avg", "p", "q_value"));
+  EXPECT_THAT(Words(lines[1]), ElementsAre("1", "a", "0.5000", "0.050000", "0.1000"));
+  EXPECT_THAT(Words(lines[2]), ElementsAre("2", "b", "0.3000", "0.050000", "0.1000"));
+  EXPECT_EQ(r.err,
+            "mine: BH at q = 0.2 flags 2 of m = 4 scenes by grm_avg against n_ref = 19 reference "
+            "scenes (p <= 0.05, i.e. grm_avg > 0.19); 1 scene without a grm_avg value, never "
+            "flagged\n");
+  EXPECT_EQ(ReadFile(Path("flagged.txt")), "a\nb\n");
+  const auto p = Lines(ReadFile(Path("p.csv")));
+  ASSERT_EQ(p.size(), 9u);
+  EXPECT_EQ(p[0],
+            "# hindsight.fdr/1 column=grm_avg q=0.2 m=4 n_ref=19 k=2 p_cutoff=0.05 "
+            "score_cutoff=0.19");
+  EXPECT_EQ(p[1], "# scores: test.csv");
+  EXPECT_EQ(p[2], "# reference: ref.csv");
+  EXPECT_EQ(p[3], "scene,score,p,bh_threshold,flagged,q_value");
+  EXPECT_EQ(p[4], "a,0.5,0.05,0.1,1,0.1");
+  EXPECT_EQ(p[7], "d,,,,0,");
+  EXPECT_EQ(p[8], "e,0.05,0.8,0.2,0,0.8");
+
+  // WstReg: the doubled scores against the doubled reference, same scenes.
+  const RunResult w = RunOk({"mine", "test.csv", "--reference", "ref.csv", "--fdr", "0.2",
+                             "--aggregate", "worst", "--out", "w.txt"});
+  EXPECT_THAT(w.err, HasSubstr("by grm_wst"));
+  EXPECT_THAT(w.err, HasSubstr("grm_wst > 0.38"));
+  EXPECT_EQ(ReadFile(Path("w.txt")), "a\nb\n");
+
+  // q = 0.1 with m = 4 and 19 references: a lone scene above every
+  // reference has p = 1/20 > 0.1 / 4, so two are needed: a warning line.
+  WriteFile(Path("one.csv"), ScoresCsv({{"a", "0.5", "0.9"},
+                                        {"c", "0.15", "0.2"},
+                                        {"e", "0.05", "0.1"},
+                                        {"f", "0.02", "0.04"}}));
+  const RunResult warn =
+      RunOk({"mine", "one.csv", "--reference", "ref.csv", "--fdr", "0.1", "--out", "none.txt"});
+  EXPECT_THAT(warn.err, HasSubstr("mine: warning: with 19 reference scenes and 4 test scenes BH "
+                                  "at q = 0.1 flags nothing unless at least 2 test scenes"));
+  EXPECT_THAT(warn.err, HasSubstr("the reference needs 39 scenes"));
+  EXPECT_THAT(warn.err, HasSubstr("flags 0 of m = 4 scenes"));
+  EXPECT_THAT(warn.err, HasSubstr("(nothing flagged)"));
+  EXPECT_EQ(ReadFile(Path("none.txt")), "");
+}
+
+TEST_F(CliTest, MineFdrErrorsAreOneLine) {
+  WriteFile(Path("test.csv"), ScoresCsv({{"a", "0.5", "0.9"}, {"b", "0.1", "0.2"}}));
+  WriteFile(Path("ref.csv"), ReferenceCsv(19));
+  WriteFile(Path("ref8.csv"), ReferenceCsv(8));
+  WriteFile(Path("beta2.csv"), ReferenceCsv(19, 2));
+  WriteFile(Path("avg.csv"), "# hindsight.scores/1 beta=1\nscene,grm_avg\nr1,0.1\n");
+  WriteFile(Path("nan.csv"), "# hindsight.scores/1 beta=1\nscene,grm_avg,grm_wst\nr1,,\n");
+  const std::vector<std::string> mine{"mine", "test.csv", "--reference"};
+  auto with = [&](std::initializer_list<std::string> more) {
+    std::vector<std::string> args = mine;
+    args.insert(args.end(), more);
+    return Run(args);
+  };
+  for (const char* q : {"0", "1", "1.5", "-0.1", "abc"})
+    ExpectOneLineError(with({"ref.csv", "--fdr", q}), kUsageError,
+                       {"--fdr", q, "must be a number in (0, 1)"});
+  ExpectOneLineError(Run({"mine", "test.csv", "--fdr", "0.1"}), kUsageError, {"--reference"});
+  ExpectOneLineError(Run({"mine", "test.csv", "--reference", "ref.csv"}), kUsageError, {"--fdr"});
+  ExpectOneLineError(with({"ref.csv", "--fdr", "0.1", "--top", "5"}), kUsageError,
+                     {"--fdr", "--top"});
+  ExpectOneLineError(Run({"mine", "test.csv", "--pvalues", "p.csv"}), kUsageError, {"--fdr"});
+  ExpectOneLineError(with({"ref.csv", "--fdr", "0.1", "--pvalues", "p.json"}), kUsageError,
+                     {"--pvalues", ".csv"});
+  ExpectOneLineError(with({"ref8.csv", "--fdr", "0.1"}), kInvalidInput,
+                     {"test.csv against ref8.csv",
+                      "with 8 reference scenes the smallest p-value "
+                      "is 1/9 = 0.111 > q = 0.1: BH can never flag a scene; the reference needs "
+                      "at least 9 scenes"});
+  ExpectOneLineError(with({"nan.csv", "--fdr", "0.1"}), kInvalidInput, {"the reference is empty"});
+  ExpectOneLineError(with({"avg.csv", "--fdr", "0.1", "--aggregate", "worst"}), kInvalidInput,
+                     {"reference: has no column grm_wst"});
+  ExpectOneLineError(with({"beta2.csv", "--fdr", "0.1"}), kInvalidInput,
+                     {"beta = 1, the reference with beta = 2"});
+  ExpectOneLineError(with({"missing.csv", "--fdr", "0.1"}), kIoError, {"missing.csv"});
+  EXPECT_FALSE(fs::exists(Path("p.csv")));
+}
+
+TEST_F(CliTest, MineFdrOnExampleStoresThenReportAndMineCheck) {
+  RunOk({"example", "--out", "demo.db", "--scenes", "6", "--seed", "1"});
+  RunOk({"example", "--out", "ref.db", "--scenes", "24", "--seed", "2"});
+  RunOk({"score", "demo.db", "--out", "scores.csv", "--quiet"});
+  RunOk({"score", "ref.db", "--out", "ref.csv", "--quiet"});
+  const RunResult r = RunOk({"mine", "scores.csv", "--reference", "ref.csv", "--fdr", "0.3",
+                             "--pvalues", "p.csv", "--out", "flagged.txt"});
+  EXPECT_THAT(r.err, HasSubstr("of m = 6 scenes by grm_avg against n_ref = 24 reference scenes"));
+  // The p-value file has every scene; its flagged rows are the failure list,
+  // in score order, and each is above the score threshold the summary names.
+  const auto p = Lines(ReadFile(Path("p.csv")));
+  ASSERT_EQ(p.size(), 10u) << ReadFile(Path("p.csv"));
+  std::vector<std::pair<double, std::string>> flagged;
+  for (std::size_t i = 4; i < p.size(); ++i) {
+    const auto f = Split(p[i], ',');
+    ASSERT_EQ(f.size(), 6u) << p[i];
+    const double pv = std::stod(f[2]);
+    EXPECT_GE(pv, 1.0 / 25 - 1e-12);
+    EXPECT_LE(pv, 1.0);
+    if (f[4] == "1") flagged.emplace_back(-std::stod(f[1]), f[0]);
+  }
+  std::sort(flagged.begin(), flagged.end());
+  std::string list;
+  for (const auto& [score, id] : flagged) list += id + "\n";
+  EXPECT_EQ(ReadFile(Path("flagged.txt")), list);
+  // The report shows the calibrated set next to the top set.
+  RunOk({"report", "demo.db", "--scores", "scores.csv", "--fdr", "p.csv", "--top", "2",
+         "--no-renders", "--out", "r.html"});
+  const std::string html = ReadFile(Path("r.html"));
+  EXPECT_THAT(html, HasSubstr("<section id=\"fdr\">"));
+  EXPECT_THAT(html, HasSubstr("id=\"fdr-table\""));
+  EXPECT_THAT(html, HasSubstr("href=\"#fdr\""));
+  ExpectOneLineError(Run({"report", "demo.db", "--scores", "scores.csv", "--fdr", "scores.csv",
+                          "--no-renders", "--out", "r2.html"}),
+                     kInvalidInput, {"scores.csv:1", "hindsight.fdr/1"});
+  // mine-check runs its three sections on the same tables.
+  const RunResult check = RunOk({"mine-check", "ref.csv", "--deployment", "scores.csv", "--splits",
+                                 "20", "--test", "4", "--plant", "1,2", "--fdr", "0.2,0.4"});
+  EXPECT_THAT(check.out, HasSubstr("(1) Global null: 20 random splits of the 24 pool scenes"));
+  EXPECT_THAT(check.out, HasSubstr("(2) Planted"));
+  EXPECT_THAT(check.out, HasSubstr("(3) The deployment table (6 scenes)"));
+  EXPECT_THAT(check.err, HasSubstr("mine-check: 20 splits x 2 levels in"));
+  ExpectOneLineError(
+      Run({"mine-check", "ref.csv", "--deployment", "scores.csv", "--test", "4", "--plant", "5"}),
+      kUsageError, {"mine-check: --plant[0] = 5: must be >= 1 and at most --test 4"});
+  ExpectOneLineError(Run({"mine-check", "ref.csv", "--deployment", "scores.csv", "--splits", "0"}),
+                     kUsageError, {"--splits 0: must be >= 1"});
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "driving/io/score_files.h"
 #include "driving/io/store.h"
+#include "driving/report/fdr_section.h"
 #include "metrics/overlap.h"
 #include "report/chart.h"
 #include "report/html.h"
@@ -527,6 +528,7 @@ std::string Header(const ScoreTable& t, const std::vector<double>& grm, const Mi
   for (std::size_t i = 0; i < in.case_studies.size(); ++i)
     items.push_back({fmt::format("casestudy-{}", i + 1),
                      fmt::format("Case study {}: {}", i + 1, in.case_studies[i].title)});
+  if (in.fdr) items.push_back({"fdr", "Calibrated failure set (conformal p-values, BH)"});
   if (!in.figures.empty()) items.push_back({"figures", "Further figures"});
   for (const auto& [id, title] : items)
     out += fmt::format("<li><a href=\"#{}\">{}</a></li>\n", id, EscapeXml(title));
@@ -619,6 +621,7 @@ std::string RenderDatasetReportHtml(const ScoreTable& t, const DatasetReportInpu
   for (std::size_t i = 0; i < in.case_studies.size(); ++i)
     out += RenderCaseStudySection(in.case_studies[i], static_cast<int>(i) + 1);
 
+  if (in.fdr) out += RenderFdrSection(*in.fdr, in.fdr_path, t, failures, in.scene_pages);
   if (!in.figures.empty()) out += FiguresSection(in.figures);
 
   out +=
@@ -632,7 +635,8 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
                                         std::span<const std::filesystem::path> case_study_dirs,
                                         const std::filesystem::path& out,
                                         const DatasetReportOptions& options,
-                                        std::span<const ReportFigureFile> figures) {
+                                        std::span<const ReportFigureFile> figures,
+                                        const std::filesystem::path& fdr_pvalues) {
   if (const std::string why = options.Validate(); !why.empty())
     ThrowInvalid("report options: {}", why);
   DatasetReportInputs in;
@@ -652,6 +656,7 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
   const std::set<std::string> known(ids.begin(), ids.end());
   for (const std::string& id : table.scenes) in.scenes_not_in_store += known.contains(id) ? 0 : 1;
   for (const auto& dir : case_study_dirs) in.case_studies.push_back(ReadCaseStudyTables(dir));
+  if (!fdr_pvalues.empty()) in.fdr = ReadFdrFile(fdr_pvalues), in.fdr_path = fdr_pvalues.string();
 
   MineResult failures;
   try {

@@ -20,7 +20,9 @@
 //      animated replan page (driving/report/render.h) [failures, failure-table];
 //   6. one section per case study (driving/report/casestudy_report.h)
 //      [casestudy-1, casestudy-2, ...];
-//   7. when given, further figures: SVG files made elsewhere (the
+//   7. when given, the calibrated failure set of `mine --reference --fdr
+//      --pvalues` next to the top-N set (driving/report/fdr_section.h) [fdr];
+//   8. when given, further figures: SVG files made elsewhere (the
 //      social-navigation and perception figures of scripts/paper.sh), each
 //      embedded as a data: image so that its styles and ids stay its own
 //      [figures, figure-1, figure-2, ...].
@@ -30,11 +32,13 @@
 #include <cstddef>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "driving/io/fdr_file.h"
 #include "driving/report/casestudy_report.h"
 #include "driving/report/render.h"
 #include "metrics/failure_sets.h"
@@ -81,6 +85,8 @@ struct DatasetReportInputs {
   /// in the map is listed without a link.
   std::map<std::string, std::string> scene_pages;
   std::vector<ReportFigure> figures;  ///< further figures, in order
+  std::optional<FdrFile> fdr;         ///< the calibrated failure set, when given
+  std::string fdr_path;               ///< its file (shown)
 };
 
 /// A further figure to read from a file: its caption (empty: the file's
@@ -124,13 +130,15 @@ struct DatasetReportSummary {
 /// (RenderSceneHtml, opened at their highest-GRM replan) into
 /// out's folder / renders_dir. Throws InvalidInput for invalid options, a
 /// score table without grm_avg, a failure scene missing from the store (with
-/// renders), a bad tables.json or a figure file that is not an SVG document;
+/// renders), a bad tables.json, a figure file that is not an SVG document or
+/// a bad `fdr_pvalues` file (driving/io/fdr_file.h; empty: no such section);
 /// IoError when a file cannot be read or written.
 DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
                                         const std::filesystem::path& scores,
                                         std::span<const std::filesystem::path> case_study_dirs,
                                         const std::filesystem::path& out,
                                         const DatasetReportOptions& options,
-                                        std::span<const ReportFigureFile> figures = {});
+                                        std::span<const ReportFigureFile> figures = {},
+                                        const std::filesystem::path& fdr_pvalues = {});
 
 }  // namespace hindsight
