@@ -44,9 +44,9 @@ std::string RenderFdrSection(const FdrFile& fdr, const std::string& fdr_path,
       "good as it gets; Benjamini-Hochberg at false-discovery rate q = {} over the m = {} "
       "scored scenes flags <b>{}</b>: {}. Under exchangeability of the non-failures with the "
       "reference, the expected share of false alarms among the flagged scenes is at most q. "
-      "The top-{} set by GRM (grm_avg) is a hand-picked quantile; {} scene{} are in both.</p>\n",
+      "The top-{} set by GRM (grm_avg) is a hand-picked quantile; {} scene{} in both.</p>\n",
       fdr.n_ref, EscapeXml(fdr.reference.empty() ? "reference" : fdr.reference),
-      FormatSignificant(fdr.q), fdr.m, fdr.k, EscapeXml(cutoff), top.scenes.size(), both,
+      fmt::format("{}", fdr.q), fdr.m, fdr.k, EscapeXml(cutoff), top.scenes.size(), both,
       both == 1 ? " is" : "s are");
   if (not_in_table > 0) {
     out += fmt::format(
@@ -83,7 +83,7 @@ std::string RenderFdrSection(const FdrFile& fdr, const std::string& fdr_path,
       {fdr.column, true, "the score the p-value was computed from"},
       {"p", true, "conformal p-value against the reference"},
       {"q-value", true, "BH-adjusted p-value: flagged at every q at or above it"},
-      {fmt::format("BH q = {}", FormatSignificant(fdr.q)), false, "flagged by BH"},
+      {fmt::format("BH q = {}", fmt::format("{}", fdr.q)), false, "flagged by BH"},
       {fmt::format("top {}", top.scenes.size()), false, "in the report's top set by grm_avg"}};
   std::vector<std::vector<std::string>> cells;
   for (const Row& r : rows) {
@@ -102,7 +102,7 @@ std::string RenderFdrSection(const FdrFile& fdr, const std::string& fdr_path,
     out += HtmlTable("fdr-table",
                      fmt::format("The scenes BH flags at q = {} and the top {} by GRM, highest "
                                  "{} first (a dash: not in the p-value file)",
-                                 FormatSignificant(fdr.q), top.scenes.size(), fdr.column),
+                                 fmt::format("{}", fdr.q), top.scenes.size(), fdr.column),
                      header, cells);
   }
   out += fmt::format(

@@ -130,6 +130,52 @@ TEST(DatasetReportTest, HasEverySectionFigureAndTableAndIsWellFormed) {
   EXPECT_THAT(html, Not(HasSubstr("Warning")));
 }
 
+TEST(DatasetReportTest, FdrSectionShowsTheCalibratedSetNextToTheTopSet) {
+  // BH flagged s0 and s3 (s3 is outside the top 2 {s0, s1}); "gone" is not
+  // in the score table; s1 is in the top set only.
+  DatasetReportInputs in = HandInputs();
+  FdrFile f;
+  f.column = "grm_avg";
+  f.q = 0.1;
+  f.m = 4;
+  f.n_ref = 99;
+  f.k = 2;
+  f.p_cutoff = 0.02;
+  f.score_cutoff = 0.0009;
+  f.reference = "source.csv";
+  f.scores = "hand.csv";
+  f.rows = {{"s0", 0.12, 0.01, 0.025, true, 0.02},
+            {"s1", 0.03, 0.5, 0.075, false, 0.6},
+            {"s3", 0.001, 0.02, 0.05, true, 0.04},
+            {"gone", 0.0, 1.0, 0.1, false, 1.0}};
+  in.fdr = f;
+  in.fdr_path = "p.csv";
+  const std::string html = RenderDatasetReportHtml(HandTable(), in, Top2());
+  const auto xml = testing::CheckXml(html);
+  ASSERT_TRUE(xml.ok()) << xml.error;
+  EXPECT_EQ(Count(html, "id=\"fdr\""), 1);
+  EXPECT_EQ(Count(html, "id=\"fdr-table\""), 1);
+  EXPECT_THAT(html, HasSubstr("<a href=\"#fdr\">"));
+  EXPECT_THAT(html, HasSubstr("false-discovery rate q = 0.1 over the m = 4 scored scenes flags "
+                              "<b>2</b>: a scene is flagged when p \u2264 0.0200, i.e. when its "
+                              "grm_avg exceeds 0.0009000"));
+  EXPECT_THAT(html, HasSubstr("1 scene is in both"));
+  EXPECT_THAT(html, HasSubstr("1 scene of p.csv is not in the score table"));
+  // Rows: s0, s1, s3 (the union), highest grm_avg first; s0 and s1 link to
+  // their pages.
+  const std::size_t table = html.find("id=\"fdr-table\"");
+  const std::size_t a = html.find(">s0<", table), b = html.find(">s1<", table),
+                    c = html.find(">s3<", table);
+  ASSERT_NE(c, std::string::npos);
+  EXPECT_LT(a, b);
+  EXPECT_LT(b, c);
+  EXPECT_EQ(html.find(">gone<", table), std::string::npos);
+  EXPECT_THAT(html.substr(table), HasSubstr("<a href=\"renders/s0.html\">"));
+  // Without the file: no section.
+  EXPECT_THAT(RenderDatasetReportHtml(HandTable(), HandInputs(), Top2()),
+              Not(HasSubstr("id=\"fdr\"")));
+}
+
 TEST(Base64Test, Rfc4648Vectors) {
   EXPECT_EQ(Base64(""), "");
   EXPECT_EQ(Base64("f"), "Zg==");
