@@ -219,9 +219,9 @@ FdrResult MineFdr(const ScoreTable& test, const ScoreTable& reference, const Fdr
   r.min_flaggable = MinFlaggable(r.m, r.n_ref, options.q);
   if (r.min_flaggable > 1) {
     r.warning = fmt::format(
-        "with {} reference scenes and {} test scenes BH at q = {} flags nothing unless at least "
-        "{} test scenes score above every reference scene (the smallest p-value, 1/{}, must be <= "
-        "k q / m); for a lone failure to be flaggable the reference needs {} scenes",
+        "with {} reference scenes and {} test scenes BH at q = {} can flag only when at least {} "
+        "test scenes score above every reference scene (the smallest p-value, 1/{}, must be <= "
+        "k q / m): a lone failure is never flagged; for that the reference needs {} scenes",
         r.n_ref, r.m, options.q, r.min_flaggable, r.n_ref + 1, ReferenceNeeded(r.m, options.q));
   }
   if (r.k > 0) {

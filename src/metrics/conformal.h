@@ -117,7 +117,7 @@ struct FdrResult {
   std::vector<FdrScene> scenes;   ///< every test row, in table order
   /// The flagged rows, score descending, ties by scene id (as mine ranks).
   std::vector<std::size_t> flagged;
-  /// Non-empty when a lone failure cannot be flagged (min_flaggable > 1):
+  /// Non-empty when a lone failure can never be flagged (min_flaggable > 1):
   /// the reason and how many reference scenes would lift it.
   std::string warning;
 };

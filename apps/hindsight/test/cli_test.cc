@@ -1010,8 +1010,8 @@ TEST_F(CliTest, MineFdrFlagsWhatBenjaminiHochbergSelects) {
   const RunResult warn =
       RunOk({"mine", "one.csv", "--reference", "ref.csv", "--fdr", "0.1", "--out", "none.txt"});
   EXPECT_THAT(warn.err, HasSubstr("mine: warning: with 19 reference scenes and 4 test scenes BH "
-                                  "at q = 0.1 flags nothing unless at least 2 test scenes"));
-  EXPECT_THAT(warn.err, HasSubstr("the reference needs 39 scenes"));
+                                  "at q = 0.1 can flag only when at least 2 test scenes"));
+  EXPECT_THAT(warn.err, HasSubstr("for that the reference needs 39 scenes"));
   EXPECT_THAT(warn.err, HasSubstr("flags 0 of m = 4 scenes"));
   EXPECT_THAT(warn.err, HasSubstr("(nothing flagged)"));
   EXPECT_EQ(ReadFile(Path("none.txt")), "");

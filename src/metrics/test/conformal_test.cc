@@ -367,7 +367,8 @@ TEST(MineFdrTest, WarnsWhenALoneFailureCannotBeFlagged) {
   const FdrResult r = MineFdr(Table({0.5, 0.02, 0.03, 0.04}, "s"), Reference(19), o);
   EXPECT_EQ(r.min_flaggable, 2u);
   EXPECT_EQ(r.k, 0u);  // the lone 0.5 has p = 0.05 > 0.025
-  EXPECT_THAT(r.warning, HasSubstr("at least 2 test scenes score above every reference"));
+  EXPECT_THAT(r.warning,
+              HasSubstr("can flag only when at least 2 test scenes score above every reference"));
   EXPECT_THAT(r.warning, HasSubstr("needs 39 scenes"));
   const FdrResult two = MineFdr(Table({0.5, 0.6, 0.03, 0.04}, "s"), Reference(19), o);
   EXPECT_EQ(two.k, 2u);
