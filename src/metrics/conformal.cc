@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <set>
 
@@ -169,6 +170,14 @@ double ParseFdrLevel(std::string_view text) {
   return q;
 }
 
+std::string SceneGroup(std::string_view scene) {
+  const std::size_t dash = scene.rfind('-');
+  if (dash == std::string_view::npos || dash + 1 == scene.size()) return std::string(scene);
+  for (std::size_t i = dash + 1; i < scene.size(); ++i)
+    if (scene[i] < '0' || scene[i] > '9') return std::string(scene);
+  return std::string(scene.substr(0, dash));
+}
+
 std::string FdrOptions::Validate() const {
   if (std::string why = QRule(q); !why.empty()) return why;
   try {
@@ -203,28 +212,70 @@ FdrResult MineFdr(const ScoreTable& test, const ScoreTable& reference, const Fdr
     ThrowInvalid("reference: no scene has a {} value ({} scenes): the reference is empty", r.column,
                  ref_all.size());
   }
-  if (!PassesLine(1.0 / (static_cast<double>(r.n_ref) + 1.0), 1, options.q, 1)) {
-    ThrowInvalid(
-        "with {} reference scenes the smallest p-value is 1/{} = {:.3g} > q = {}: BH can never "
-        "flag a scene; the reference needs at least {} scenes with a {} value",
-        r.n_ref, r.n_ref + 1, 1.0 / (static_cast<double>(r.n_ref) + 1.0), options.q,
-        ReferenceNeeded(1, options.q), r.column);
+  // The reference each test scene is compared with: all of it, or (by_group)
+  // the reference scenes of its own group.
+  std::map<std::string, std::vector<double>> by_group;
+  if (options.by_group) {
+    for (std::size_t j = 0; j < ref_all.size(); ++j)
+      if (!std::isnan(ref_all[j])) by_group[SceneGroup(reference.scenes[j])].push_back(ref_all[j]);
+  } else {
+    by_group[""] = ref;
   }
-  const std::vector<double> p = ConformalPValues(score, ref);
+  std::string smallest_group, largest_group;
+  std::size_t smallest = std::numeric_limits<std::size_t>::max(), largest = 0;
+  std::set<std::string> used;
+  for (std::size_t i = 0; i < score.size(); ++i) {
+    if (std::isnan(score[i])) continue;
+    const std::string g = options.by_group ? SceneGroup(test.scenes[i]) : "";
+    const auto it = by_group.find(g);
+    if (it == by_group.end()) {
+      ThrowInvalid("scene {} (group {}): no reference scene of that group has a {} value",
+                   test.scenes[i], g, r.column);
+    }
+    if (!used.insert(g).second) continue;
+    if (it->second.size() < smallest) smallest = it->second.size(), smallest_group = g;
+    if (it->second.size() > largest) largest = it->second.size(), largest_group = g;
+  }
+  if (used.empty()) smallest = largest = r.n_ref;  // no test scene has a value
+  r.groups = options.by_group ? used.size() : 0;
+  const auto of_group = [&](const std::string& g) {
+    return options.by_group ? fmt::format(" of group {}", g) : std::string();
+  };
+  if (!PassesLine(1.0 / (static_cast<double>(largest) + 1.0), 1, options.q, 1)) {
+    ThrowInvalid(
+        "with {} reference scenes{} the smallest p-value is 1/{} = {:.3g} > q = {}: BH can never "
+        "flag a scene; the reference needs at least {} scenes with a {} value{}",
+        largest, of_group(largest_group), largest + 1, 1.0 / (static_cast<double>(largest) + 1.0),
+        options.q, ReferenceNeeded(1, options.q), r.column, options.by_group ? " per group" : "");
+  }
+  std::vector<double> p(score.size(), kNaN);
+  for (const auto& [g, values] : by_group) {
+    if (!used.contains(g)) continue;
+    std::vector<std::size_t> rows;
+    std::vector<double> scores;
+    for (std::size_t i = 0; i < score.size(); ++i) {
+      if (std::isnan(score[i]) || (options.by_group && SceneGroup(test.scenes[i]) != g)) continue;
+      rows.push_back(i);
+      scores.push_back(score[i]);
+    }
+    const std::vector<double> pg = ConformalPValues(scores, values);
+    for (std::size_t t = 0; t < rows.size(); ++t) p[rows[t]] = pg[t];
+  }
   const BhSelection bh = BenjaminiHochberg(p, options.q);
   r.m = bh.m;
   r.unscored = score.size() - bh.m;
   r.k = bh.k;
   r.p_cutoff = bh.p_cutoff;
-  r.min_flaggable = MinFlaggable(r.m, r.n_ref, options.q);
-  if (r.min_flaggable > 1) {
+  r.min_flaggable = MinFlaggable(r.m, largest, options.q);
+  if (MinFlaggable(r.m, smallest, options.q) > 1) {
     r.warning = fmt::format(
-        "with {} reference scenes and {} test scenes BH at q = {} can flag only when at least {} "
+        "with {} reference scenes{} and {} test scenes BH at q = {} can flag only when at least {} "
         "test scenes score above every reference scene (the smallest p-value, 1/{}, must be <= "
-        "k q / m): a lone failure is never flagged; for that the reference needs {} scenes",
-        r.n_ref, r.m, options.q, r.min_flaggable, r.n_ref + 1, ReferenceNeeded(r.m, options.q));
+        "k q / m): a lone failure is never flagged; for that the reference needs {} scenes{}",
+        smallest, of_group(smallest_group), r.m, options.q, MinFlaggable(r.m, smallest, options.q),
+        smallest + 1, ReferenceNeeded(r.m, options.q), options.by_group ? " per group" : "");
   }
-  if (r.k > 0) {
+  if (r.k > 0 && !options.by_group) {
     // p_cutoff = (1 + c) / (n_ref + 1): flagged iff #{ref >= s} <= c iff s > the
     // (c+1)-th highest reference score.
     const auto c = static_cast<std::size_t>(

@@ -19,6 +19,7 @@
 #include <limits>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "metrics/failure_sets.h"
@@ -80,11 +81,21 @@ std::size_t MinFlaggable(std::size_t m, std::size_t n_ref, double q);
 /// Throws InvalidInput "1.5: must be a number in (0, 1)" otherwise.
 double ParseFdrLevel(std::string_view text);
 
+/// The group of a scene id for a stratified (Mondrian) reference: the id
+/// without its trailing "-<digits>" (the suites' "<template>-<index>":
+/// "merge-0058" -> "merge"), else the whole id.
+std::string SceneGroup(std::string_view scene);
+
 /// How `hindsight mine --reference --fdr` selects.
 struct FdrOptions {
   double q = 0.1;                          ///< target false-discovery rate, 0 < q < 1
   std::string metric = "grm";              ///< one of kRankingMetrics
   Aggregate aggregate = Aggregate::kMean;  ///< AvgReg (`_avg`) or WstReg (`_wst`)
+  /// Stratified (Mondrian) p-values: each test scene against the reference
+  /// scenes of its own SceneGroup only (`mine --by-template`); valid when the
+  /// non-failures are exchangeable with the reference *within* each group,
+  /// whatever the groups' proportions. BH then runs over all m scenes.
+  bool by_group = false;
   /// Empty when valid, else "q = 1.5: must be in (0, 1)" or the metric's error.
   std::string Validate() const;
 };
@@ -111,10 +122,13 @@ struct FdrResult {
   double p_cutoff = std::numeric_limits<double>::quiet_NaN();  ///< flagged iff p <= it (NaN: none)
   /// The score threshold the selection implies: a scene is flagged iff its
   /// score > score_cutoff, the (c+1)-th highest reference score where
-  /// c = p_cutoff (n_ref + 1) - 1 (-inf when p_cutoff = 1; NaN when k = 0).
+  /// c = p_cutoff (n_ref + 1) - 1 (-inf when p_cutoff = 1; NaN when k = 0,
+  /// and by group, where each group has its own threshold).
   double score_cutoff = std::numeric_limits<double>::quiet_NaN();
-  std::size_t min_flaggable = 0;  ///< MinFlaggable(m, n_ref, q)
-  std::vector<FdrScene> scenes;   ///< every test row, in table order
+  /// MinFlaggable(m, n_ref, q); by group, with the largest group's n_ref.
+  std::size_t min_flaggable = 0;
+  std::size_t groups = 0;        ///< test groups compared (by_group), else 0
+  std::vector<FdrScene> scenes;  ///< every test row, in table order
   /// The flagged rows, score descending, ties by scene id (as mine ranks).
   std::vector<std::size_t> flagged;
   /// Non-empty when a lone failure can never be flagged (min_flaggable > 1):
@@ -126,7 +140,11 @@ struct FdrResult {
 /// scene's ranking-column score against the reference table's scores of the
 /// same column (reference scenes without a value are left out and counted),
 /// and the BH selection at options.q over the test scenes with a value.
+/// With options.by_group each test scene's reference is the reference scenes
+/// of its SceneGroup; the checks below apply to the largest group, and the
+/// warning to the smallest.
 /// Throws InvalidInput (callers prefix the file names) for invalid options,
+/// a test scene whose group has no reference scene (by_group),
 /// a table without the column ("reference: has no column grm_wst ..."), an
 /// empty reference, a reference too small for any p-value to reach q ("with
 /// 8 reference scenes the smallest p-value is 1/9 = 0.111 > q = 0.1: BH can

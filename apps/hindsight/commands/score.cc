@@ -143,6 +143,7 @@ void AddMineCommand(CLI::App& app) {
   struct Args {
     std::string scores, metric = "grm", top = "0.2", aggregate = "mean", out;
     std::string reference, fdr, pvalues;
+    bool by_template = false;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -165,6 +166,11 @@ void AddMineCommand(CLI::App& app) {
   auto* pvalues = cmd->add_option(
       "--pvalues", args->pvalues,
       "With --fdr: write every scene's score, p, bh_threshold, flagged, q_value (.csv)");
+  auto* by_template = cmd->add_flag(
+      "--by-template", args->by_template,
+      "With --fdr: each scene against the reference scenes of its own template (the scene id\n"
+      "without its -<index>): stratified p-values, valid whatever the template mix");
+  by_template->needs(fdr);
   fdr->needs(reference);
   reference->needs(fdr);
   pvalues->needs(fdr);
@@ -179,6 +185,7 @@ void AddMineCommand(CLI::App& app) {
       options.q = ParseFlag("--fdr", [&] { return ParseFdrLevel(args->fdr); });
       options.metric = args->metric;
       options.aggregate = aggregate;
+      options.by_group = args->by_template;
       CheckOutputExtension("--pvalues", args->pvalues, {".csv"});
       const ScoreTable t = ReadScoreTable(args->scores);
       const ScoreTable ref = ReadScoreTable(args->reference);
@@ -193,9 +200,14 @@ void AddMineCommand(CLI::App& app) {
       PrintTable({"rank", "scene", r.column, "p", "q_value"}, rows);
       if (!r.warning.empty()) std::fprintf(stderr, "mine: warning: %s\n", r.warning.c_str());
       std::string cutoff = "nothing flagged";
-      if (r.k > 0)
+      if (r.k > 0 && r.groups > 0)
+        cutoff = fmt::format("p <= {:.4g}; the score threshold differs by template", r.p_cutoff);
+      else if (r.k > 0)
         cutoff = fmt::format("p <= {:.4g}, i.e. {} > {:.4g}", r.p_cutoff, r.column, r.score_cutoff);
       std::string left_out;
+      if (r.groups > 0)
+        left_out +=
+            fmt::format("; each scene against the reference scenes of its template ({})", r.groups);
       if (r.unscored > 0)
         left_out += fmt::format("; {} scene{} without a {} value, never flagged", r.unscored,
                                 r.unscored == 1 ? "" : "s", r.column);

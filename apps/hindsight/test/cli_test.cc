@@ -584,8 +584,8 @@ TEST_F(CliTest, HelpOfEverySubcommandListsItsOptions) {
        {"inputs", "--metrics", "--beta", "--min-k", "--trfd-p", "--threads", "--exact", "--out",
         "--steps", "--quiet", "--closed-loop"}},
       {"mine",
-       {"scores", "--metric", "--top", "--aggregate", "--out", "--reference", "--fdr",
-        "--pvalues"}},
+       {"scores", "--metric", "--top", "--aggregate", "--out", "--reference", "--fdr", "--pvalues",
+        "--by-template"}},
       {"mine-check",
        {"pool", "--deployment", "--metric", "--aggregate", "--fdr", "--splits", "--test", "--plant",
         "--top", "--seed"}},
@@ -1052,6 +1052,33 @@ TEST_F(CliTest, MineFdrErrorsAreOneLine) {
                      {"beta = 1, the reference with beta = 2"});
   ExpectOneLineError(with({"missing.csv", "--fdr", "0.1"}), kIoError, {"missing.csv"});
   EXPECT_FALSE(fs::exists(Path("p.csv")));
+}
+
+TEST_F(CliTest, MineFdrByTemplateComparesEachSceneWithItsTemplate) {
+  // Template a: 0.01..0.19, template b: 1..19. Both test scenes score 0.5:
+  // pooled, p = 20/39 for both, nothing flagged; by template, a-0100 is
+  // above all of a (p = 1/20 <= 0.2 x 1 / 2) and b-0100 below all of b.
+  std::vector<std::vector<std::string>> ref;
+  for (int i = 1; i <= 19; ++i) {
+    ref.push_back({"a-" + std::to_string(1000 + i), std::to_string(i / 100.0), "0"});
+    ref.push_back({"b-" + std::to_string(1000 + i), std::to_string(i), "0"});
+  }
+  WriteFile(Path("ref.csv"), ScoresCsv(ref));
+  WriteFile(Path("test.csv"), ScoresCsv({{"a-0100", "0.5", "0"}, {"b-0100", "0.5", "0"}}));
+  EXPECT_THAT(RunOk({"mine", "test.csv", "--reference", "ref.csv", "--fdr", "0.2"}).err,
+              HasSubstr("flags 0 of m = 2"));
+  const RunResult r = RunOk({"mine", "test.csv", "--reference", "ref.csv", "--fdr", "0.2",
+                             "--by-template", "--out", "f.txt", "--pvalues", "p.csv"});
+  EXPECT_THAT(r.err, HasSubstr("flags 1 of m = 2 scenes by grm_avg against n_ref = 38 reference "
+                               "scenes (p <= 0.05; the score threshold differs by template); "
+                               "each scene against the reference scenes of its template (2)"));
+  EXPECT_EQ(ReadFile(Path("f.txt")), "a-0100\n");
+  EXPECT_THAT(ReadFile(Path("p.csv")), HasSubstr("p_cutoff=0.05 score_cutoff=\n"));
+  WriteFile(Path("other.csv"), ScoresCsv({{"c-0001", "0.5", "0"}}));
+  ExpectOneLineError(
+      Run({"mine", "other.csv", "--reference", "ref.csv", "--fdr", "0.2", "--by-template"}),
+      kInvalidInput, {"scene c-0001 (group c): no reference scene of that group"});
+  ExpectOneLineError(Run({"mine", "test.csv", "--by-template"}), kUsageError, {"--fdr"});
 }
 
 TEST_F(CliTest, MineFdrOnExampleStoresThenReportAndMineCheck) {

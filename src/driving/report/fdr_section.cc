@@ -33,10 +33,13 @@ std::string RenderFdrSection(const FdrFile& fdr, const std::string& fdr_path,
   }
   std::string cutoff = "nothing is flagged";
   if (fdr.k > 0) {
-    cutoff = fmt::format(
-        "a scene is flagged when p \u2264 {}, i.e. when its {} exceeds {}",
-        FormatSignificant(fdr.p_cutoff), fdr.column,
-        std::isinf(fdr.score_cutoff) ? "\u2212\u221e" : FormatSignificant(fdr.score_cutoff, 4));
+    cutoff = fmt::format("a scene is flagged when p \u2264 {}", FormatSignificant(fdr.p_cutoff));
+    if (std::isnan(fdr.score_cutoff))
+      cutoff += " (the score threshold differs by template: mine --by-template)";
+    else
+      cutoff += fmt::format(
+          ", i.e. when its {} exceeds {}", fdr.column,
+          std::isinf(fdr.score_cutoff) ? "\u2212\u221e" : FormatSignificant(fdr.score_cutoff, 4));
   }
   out += fmt::format(
       "<p>Each scene's conformal p-value is (1 + the number of reference scenes that score at "

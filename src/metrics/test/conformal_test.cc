@@ -1,5 +1,6 @@
 #include "metrics/conformal.h"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -408,6 +409,52 @@ TEST(MineFdrTest, RefusesWhatCannotWork) {
   o.q = 1.0;
   EXPECT_THAT(ErrorOf([&] { MineFdr(test, Reference(20), o); }), HasSubstr("q = 1: must be in"));
   EXPECT_TRUE(FdrOptions{}.Validate().empty());
+}
+
+TEST(MineFdrTest, ByGroupComparesEachSceneWithItsOwnGroup) {
+  EXPECT_EQ(SceneGroup("merge-0058"), "merge");
+  EXPECT_EQ(SceneGroup("stop_and_go-0053"), "stop_and_go");
+  EXPECT_EQ(SceneGroup("cut-in-0002"), "cut-in");
+  EXPECT_EQ(SceneGroup("abc"), "abc");
+  EXPECT_EQ(SceneGroup("x-"), "x-");
+  EXPECT_EQ(SceneGroup("a-b"), "a-b");
+  // Group a: 0.01..0.19, group b: 1..19 (19 each). A test scene of 0.5 is
+  // above all of a (p = 1/20 within a) and below all of b (p = 20/20).
+  // Pooled, both have p = (1 + 19) / 39 and nothing passes.
+  ScoreTable ref;
+  ref.columns = {"grm_avg", "grm_wst"};
+  for (int i = 1; i <= 19; ++i) {
+    ref.scenes.push_back(fmt::format("a-{:04d}", i));
+    ref.values.insert(ref.values.end(), {i / 100.0, i / 50.0});
+    ref.scenes.push_back(fmt::format("b-{:04d}", i));
+    ref.values.insert(ref.values.end(), {1.0 * i, 2.0 * i});
+  }
+  ScoreTable test;
+  test.columns = ref.columns;
+  test.scenes = {"a-0100", "b-0100"};
+  test.values = {0.5, 1.0, 0.5, 1.0};
+  FdrOptions o;
+  o.q = 0.2;
+  const FdrResult pooled = MineFdr(test, ref, o);
+  EXPECT_EQ(pooled.k, 0u);
+  EXPECT_DOUBLE_EQ(pooled.scenes[0].p, 20.0 / 39);
+  o.by_group = true;
+  // m = 2, lines 0.1, 0.2: 0.05 passes, 1 does not.
+  const FdrResult grouped = MineFdr(test, ref, o);
+  EXPECT_EQ(grouped.groups, 2u);
+  EXPECT_DOUBLE_EQ(grouped.scenes[0].p, 0.05);
+  EXPECT_DOUBLE_EQ(grouped.scenes[1].p, 1.0);
+  EXPECT_EQ(grouped.k, 1u);
+  EXPECT_THAT(grouped.flagged, ElementsAre(0u));
+  EXPECT_TRUE(std::isnan(grouped.score_cutoff));  // one threshold per group
+  test.scenes = {"a-0100", "c-0001"};
+  EXPECT_THAT(ErrorOf([&] { MineFdr(test, ref, o); }),
+              HasSubstr("scene c-0001 (group c): no reference scene of that group"));
+  // Too small a group for any p to reach q = 0.04: 1/20 > 0.04.
+  test.scenes = {"a-0100", "b-0100"};
+  o.q = 0.04;
+  EXPECT_THAT(ErrorOf([&] { MineFdr(test, ref, o); }),
+              HasSubstr("with 19 reference scenes of group a the smallest p-value is 1/20"));
 }
 
 TEST(CheckFdrTablesTest, ComparesWithTheTopSet) {
