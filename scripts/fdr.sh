@@ -11,6 +11,7 @@
 #     a lane_changes-only source suite (another template mix) and a source
 #     suite driven with the cv predictor (another predictor), each against
 #     the pool, with the share of p-values <= 0.05 / 0.1 / 0.2;
+#   - the same with --by-template (each scene against its own template);
 #   - the report page with the calibrated section.
 # Results land in out/fdr (OUT=dir overrides it); HINDSIGHT=path uses that
 # binary instead of building build/default. Rerunning resumes: the stores
@@ -68,6 +69,14 @@ for q in 0.05 0.1 0.2; do
     --out "fdr-$q.txt"
 done
 
+# Stratified by template: each scene against the 160 pool scenes of its template.
+for q in 0.05 0.1 0.2; do
+  run mine scores.csv --reference source-scores.csv --fdr "$q" --by-template \
+    --pvalues "p-by-template-$q.csv" --out "fdr-by-template-$q.txt"
+done
+echo "   by template at q = 0.1, not in the top 20: $(comm -13 <(sort top20.txt) <(sort fdr-by-template-0.1.txt) | tr '\n' ' ')"
+echo "   in the top 20, not by template at q = 0.1: $(comm -23 <(sort top20.txt) <(sort fdr-by-template-0.1.txt) | tr '\n' ' ')"
+
 run mine-check source-scores.csv --deployment scores.csv --splits 2000 | tee check-avg.txt
 run mine-check source-scores.csv --deployment scores.csv --splits 2000 --aggregate worst |
   tee check-wst.txt
@@ -86,8 +95,12 @@ for t in fresh-source lane-changes-source cv-source; do
   templates "$t-scores.csv"
   run mine "$t-scores.csv" --reference source-scores.csv --fdr 0.2 --pvalues "p-$t.csv"
   calibration "p-$t.csv"
+  run mine "$t-scores.csv" --reference source-scores.csv --fdr 0.2 --by-template \
+    --pvalues "p-$t-by-template.csv"
+  calibration "p-$t-by-template.csv"
 done
 calibration p-0.2.csv  # the deployment suite, for comparison
+calibration p-by-template-0.2.csv
 # The other way round: source scenes of the idm predictor against a cv reference.
 run mine fresh-source-scores.csv --reference cv-source-scores.csv --fdr 0.2 \
   --pvalues p-fresh-vs-cv.csv
