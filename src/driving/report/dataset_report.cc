@@ -12,6 +12,7 @@
 #include "driving/io/score_files.h"
 #include "driving/io/store.h"
 #include "driving/report/monitor_section.h"
+#include "driving/report/fdr_section.h"
 #include "metrics/overlap.h"
 #include "report/chart.h"
 #include "report/html.h"
@@ -528,6 +529,7 @@ std::string Header(const ScoreTable& t, const std::vector<double>& grm, const Mi
   for (std::size_t i = 0; i < in.case_studies.size(); ++i)
     items.push_back({fmt::format("casestudy-{}", i + 1),
                      fmt::format("Case study {}: {}", i + 1, in.case_studies[i].title)});
+  if (in.fdr) items.push_back({"fdr", "Calibrated failure set (conformal p-values, BH)"});
   if (!in.figures.empty()) items.push_back({"figures", "Further figures"});
   for (std::size_t i = 0; i < in.monitors.size(); ++i)
     items.push_back({fmt::format("monitor-{}", i + 1), "Runtime monitor"});
@@ -622,6 +624,7 @@ std::string RenderDatasetReportHtml(const ScoreTable& t, const DatasetReportInpu
   for (std::size_t i = 0; i < in.case_studies.size(); ++i)
     out += RenderCaseStudySection(in.case_studies[i], static_cast<int>(i) + 1);
 
+  if (in.fdr) out += RenderFdrSection(*in.fdr, in.fdr_path, t, failures, in.scene_pages);
   if (!in.figures.empty()) out += FiguresSection(in.figures);
   for (std::size_t i = 0; i < in.monitors.size(); ++i)
     out += RenderMonitorSection(in.monitors[i], static_cast<int>(i) + 1);
@@ -637,8 +640,7 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
                                         std::span<const std::filesystem::path> case_study_dirs,
                                         const std::filesystem::path& out,
                                         const DatasetReportOptions& options,
-                                        std::span<const ReportFigureFile> figures,
-                                        std::span<const std::filesystem::path> monitors) {
+                                        std::span<const ReportFigureFile> figures) {
   if (const std::string why = options.Validate(); !why.empty())
     ThrowInvalid("report options: {}", why);
   DatasetReportInputs in;
@@ -658,7 +660,9 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
   const std::set<std::string> known(ids.begin(), ids.end());
   for (const std::string& id : table.scenes) in.scenes_not_in_store += known.contains(id) ? 0 : 1;
   for (const auto& dir : case_study_dirs) in.case_studies.push_back(ReadCaseStudyTables(dir));
-  for (const auto& m : monitors) in.monitors.push_back(ReadMonitorEvaluation(m.string()));
+  for (const auto& m : options.monitors) in.monitors.push_back(ReadMonitorEvaluation(m.string()));
+  if (!options.fdr_pvalues.empty())
+    in.fdr = ReadFdrFile(options.fdr_pvalues), in.fdr_path = options.fdr_pvalues.string();
 
   MineResult failures;
   try {

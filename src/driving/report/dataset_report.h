@@ -20,7 +20,9 @@
 //      animated replan page (driving/report/render.h) [failures, failure-table];
 //   6. one section per case study (driving/report/casestudy_report.h)
 //      [casestudy-1, casestudy-2, ...];
-//   7. when given, further figures: SVG files made elsewhere (the
+//   7. when given, the calibrated failure set of `mine --reference --fdr
+//      --pvalues` next to the top-N set (driving/report/fdr_section.h) [fdr];
+//   8. when given, further figures: SVG files made elsewhere (the
 //      social-navigation and perception figures of scripts/paper.sh), each
 //      embedded as a data: image so that its styles and ids stay its own
 //      [figures, figure-1, figure-2, ...].
@@ -30,12 +32,14 @@
 #include <cstddef>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "driving/monitor/evaluation.h"
+#include "driving/io/fdr_file.h"
 #include "driving/report/casestudy_report.h"
 #include "driving/report/render.h"
 #include "metrics/failure_sets.h"
@@ -58,6 +62,13 @@ struct DatasetReportOptions {
   /// How the scene pages are drawn. Its beta is replaced by the score
   /// table's, so that a page shows the GRM the table has.
   RenderOptions render;
+  /// Runtime-monitor evaluations (`monitor eval --out`), one "Runtime
+  /// monitor" section each (driving/report/monitor_section.h); none: no section.
+  std::vector<std::filesystem::path> monitors;
+  /// The p-value file of `mine --reference --fdr --pvalues`
+  /// (driving/io/fdr_file.h): the "Calibrated failure set" section
+  /// (driving/report/fdr_section.h); empty: none.
+  std::filesystem::path fdr_pvalues;
 
   /// Empty when valid, else "bins_per_decade = 0: must be in [1, 20]".
   std::string Validate() const;
@@ -85,6 +96,8 @@ struct DatasetReportInputs {
   /// Runtime-monitor evaluations (`report --monitor`), one section each
   /// (driving/report/monitor_section.h) [monitor-1, ...].
   std::vector<MonitorEvaluation> monitors;
+  std::optional<FdrFile> fdr;         ///< the calibrated failure set, when given
+  std::string fdr_path;               ///< its file (shown)
 };
 
 /// A further figure to read from a file: its caption (empty: the file's
@@ -128,14 +141,15 @@ struct DatasetReportSummary {
 /// (RenderSceneHtml, opened at their highest-GRM replan) into
 /// out's folder / renders_dir. Throws InvalidInput for invalid options, a
 /// score table without grm_avg, a failure scene missing from the store (with
-/// renders), a bad tables.json or a figure file that is not an SVG document;
+/// renders), a bad tables.json, a figure file that is not an SVG document or
+/// a bad options.fdr_pvalues file (driving/io/fdr_file.h) or a bad
+/// options.monitors file;
 /// IoError when a file cannot be read or written.
 DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
                                         const std::filesystem::path& scores,
                                         std::span<const std::filesystem::path> case_study_dirs,
                                         const std::filesystem::path& out,
                                         const DatasetReportOptions& options,
-                                        std::span<const ReportFigureFile> figures = {},
-                                        std::span<const std::filesystem::path> monitors = {});
+                                        std::span<const ReportFigureFile> figures = {});
 
 }  // namespace hindsight
