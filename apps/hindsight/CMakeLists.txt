@@ -2,7 +2,7 @@
 # when MPI is found, hindsight-mpi (mpi_main.cc), which mpirun starts through
 # hindsight; only hindsight-mpi links MPI.
 add_library(hindsight_cli STATIC run.cc cli.cc commands/data.cc commands/score.cc commands/sim.cc
-                                 commands/render.cc commands/report.cc commands/learn.cc
+                                 commands/render.cc commands/explain.cc commands/report.cc commands/learn.cc
                                  commands/genplan.cc commands/socialnav.cc commands/perception.cc
                                  commands/casestudy.cc)
 target_include_directories(hindsight_cli PUBLIC ${PROJECT_SOURCE_DIR})
@@ -49,6 +49,7 @@ if(HINDSIGHT_BUILD_TESTS)
   hindsight_cli_test(hindsight_cli_test test/cli_test.cc)                # every command
   target_link_libraries(hindsight_cli_test PRIVATE SQLite::SQLite3)       # tampers with stores
   hindsight_cli_test(hindsight_render_cli_test test/render_cli_test.cc)  # render
+  hindsight_cli_test(hindsight_explain_cli_test test/explain_cli_test.cc)  # explain
   # A full disk, a read-only folder, a store that is a folder, no parent folder.
   hindsight_cli_test(hindsight_resources_cli_test test/resources_cli_test.cc)
   # The LibTorch plugin seen from outside: who loads it, and what a missing or

@@ -120,6 +120,7 @@ void AddMineCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
+void AddExplainCommand(CLI::App& app);
 void AddReportCommand(CLI::App& app);
 void AddTrainPredictorCommand(CLI::App& app);
 void AddEvalPredictorCommand(CLI::App& app);

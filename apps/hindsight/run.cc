@@ -88,6 +88,7 @@ int Run(int argc, char** argv, Communicator& ranks) {
   AddCompareCommand(app);
   AddSimulateCommand(app);
   AddRenderCommand(app);
+  AddExplainCommand(app);
   AddReportCommand(app);
   AddTrainPredictorCommand(app);
   AddEvalPredictorCommand(app);

@@ -96,6 +96,9 @@ void AddRenderCommand(CLI::App& app) {
       .Bind("--interval-ms", &o.play_interval_ms, "play_interval_ms",
             "HTML animation: milliseconds per frame")
       ->capture_default_str();
+  cmd->add_flag("--explain", args->options.explain,
+                "Outline the replan's responsible agent (the top contributor to RM, as\n"
+                "`hindsight explain` finds it) in red, with its share of RM");
   cmd->add_flag("--no-horizon-boxes", args->no_horizon_boxes,
                 "Do not draw the humans' boxes at the end of the horizon");
   AddPrecisionFlags(cmd, &o.precision);

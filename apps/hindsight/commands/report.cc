@@ -14,7 +14,7 @@ namespace hindsight::cli {
 
 void AddReportCommand(CLI::App& app) {
   struct Args {
-    std::string store, scores, out, top = "20", renders = "renders";
+    std::string store, scores, out, top = "20", renders = "renders", explain;
     std::vector<std::string> case_studies, figures;
     bool no_renders = false;
     FlagBinder flags;
@@ -40,6 +40,8 @@ void AddReportCommand(CLI::App& app) {
                   "CAPTION=FILE.svg (repeatable; embedded, so the page stays self-contained)")
       ->expected(1)
       ->take_all();
+  cmd->add_option("--explain", args->explain,
+                  "A `hindsight explain --json` file: adds a \"Responsible agents\" section");
   cmd->add_option("--top", args->top,
                   "Failure sets: a count N >= 1 or a fraction in (0, 1), as for mine --top")
       ->capture_default_str();
@@ -55,6 +57,7 @@ void AddReportCommand(CLI::App& app) {
     DatasetReportOptions options;
     options.top = ParseOption([&] { return TopSpec::Parse(args->top); });
     options.renders_dir = args->no_renders ? "" : args->renders;
+    options.explain_json = args->explain;
     if (!args->no_renders && args->renders.empty())
       throw UsageError("report: --renders: must not be empty (use --no-renders for no pages)");
     args->flags.Check("report: ", options.Validate());

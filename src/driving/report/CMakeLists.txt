@@ -3,7 +3,7 @@
 # report (dataset_report) and the case-study page (casestudy_report), drawn
 # with the domain-free canvas of report/.
 hindsight_module(NAME driving_report
-  SOURCES replan_view.cc frame_writer.cc scene_page.cc casestudy_report.cc dataset_report.cc
+  SOURCES replan_view.cc frame_writer.cc scene_page.cc casestudy_report.cc dataset_report.cc explain_section.cc
   DEPS hindsight::report hindsight::storage hindsight::scoring hindsight::log hindsight::geometry hindsight::metrics
        hindsight::io nlohmann_json::nlohmann_json
   TESTS test/render_test.cc test/casestudy_report_test.cc test/dataset_report_test.cc

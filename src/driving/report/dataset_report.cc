@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "driving/io/score_files.h"
 #include "driving/io/store.h"
+#include "driving/report/explain_section.h"
 #include "metrics/overlap.h"
 #include "report/chart.h"
 #include "report/html.h"
@@ -616,6 +617,8 @@ std::string RenderDatasetReportHtml(const ScoreTable& t, const DatasetReportInpu
   out += FailureTable(t, failures, in);
   out += "</section>\n";
 
+  out += in.explain_section;
+
   for (std::size_t i = 0; i < in.case_studies.size(); ++i)
     out += RenderCaseStudySection(in.case_studies[i], static_cast<int>(i) + 1);
 
@@ -694,6 +697,9 @@ DatasetReportSummary WriteDatasetReport(const std::filesystem::path& store,
       in.scene_pages[id] = (std::filesystem::path(options.renders_dir) / name).generic_string();
     }
   }
+  if (!options.explain_json.empty())
+    in.explain_section = RenderExplainSection(ReadWholeFile(options.explain_json.string()),
+                                              options.explain_json.string(), in.scene_pages);
   const std::string html = RenderDatasetReportHtml(table, in, options);
   WriteFileAtomically(out.string(), html);
   summary.page_bytes = html.size();

@@ -57,6 +57,9 @@ struct DatasetReportOptions {
   /// How the scene pages are drawn. Its beta is replaced by the score
   /// table's, so that a page shows the GRM the table has.
   RenderOptions render;
+  /// A `hindsight explain --json` file: adds the "Responsible agents" section
+  /// (driving/report/explain_section.h) after the failure table; empty: none.
+  std::filesystem::path explain_json;
 
   /// Empty when valid, else "bins_per_decade = 0: must be in [1, 20]".
   std::string Validate() const;
@@ -81,6 +84,7 @@ struct DatasetReportInputs {
   /// in the map is listed without a link.
   std::map<std::string, std::string> scene_pages;
   std::vector<ReportFigure> figures;  ///< further figures, in order
+  std::string explain_section;        ///< RenderExplainSection's HTML, "" for none
 };
 
 /// A further figure to read from a file: its caption (empty: the file's

@@ -10,9 +10,11 @@
 #include <numeric>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 #include "driving/report/render_internal.h"
+#include "driving/scoring/attribution.h"
 #include "report/canvas.h"
 #include "report/svg.h"
 
@@ -31,6 +33,7 @@ const std::string_view kSvgStyle =
     ".ob{stroke-width:2.4}"
     ".pr{stroke-width:1.8;stroke-dasharray:5 4}"
     ".ag{stroke:#222222;stroke-width:1}"
+    ".rs{fill:none;stroke:#d01c1c;stroke-width:4;stroke-opacity:0.85}"
     ".eg{fill:#4f86e8;stroke:#0d2f6e;stroke-width:1.4}"
     ".hd{stroke:#111111;stroke-width:1.2}"
     ".hz{fill:none;stroke-width:1;stroke-dasharray:3 3;opacity:0.6}"
@@ -129,6 +132,12 @@ class FrameWriter {
     out_ += fmt::format("<g clip-path=\"url(#{}c)\">\n", id_);
     out_ += fmt::format("<rect class=\"bg\" width=\"{}\" height=\"{}\"/>\n",
                         SvgNumber(frame_.width_px), SvgNumber(frame_.map_height_px));
+    if (o_.explain) {
+      const auto reward = CreateSceneReward(d_);
+      if (IsDecomposable(*reward))
+        std::tie(responsible_, responsible_share_) =
+            TopContributor(d_, r_, *reward, LaneLocator(d_.map), f_.replay.regret);
+    }
     const ViewRect near = Expanded(v, kRelevanceMarginM);
     for (int j = 0; j < static_cast<int>(d_.agents.size()); ++j)
       if (j != ego_ && AnyInside(HumanPoints(d_, r_, j), near)) humans_.push_back(j);
@@ -320,6 +329,9 @@ class FrameWriter {
       const Agent& a = d_.agents[j];
       if (a.ObservedAt(r_.step))
         Box(a.rows[r_.step], a.size, fmt::format("class=\"ag\" fill=\"{}\"", HumanHex(j)));
+      if (j == responsible_ && a.ObservedAt(r_.step))
+        Path(BoxCorners(a.rows[r_.step], {a.size.length_m + 1.2, a.size.width_m + 1.2}),
+             "class=\"rs\"", true);
     }
     const Agent& ego = d_.agents[ego_];
     const State& s = ego.rows[r_.step];
@@ -333,6 +345,8 @@ class FrameWriter {
       for (const auto& h : f_.humans)
         if (h.agent == j && h.displacement.errors.ade_m >= kShowAdeM)
           text += fmt::format(" · ADE {:.1f} m", h.displacement.errors.ade_m);
+      if (j == responsible_)
+        text += fmt::format(" · responsible: {:.0f}% of RM", 100 * responsible_share_);
       BoxLabel(a.rows[r_.step], a.size, text, HumanColor(ColorIndex(j)).Darker().Hex());
     }
   }
@@ -383,6 +397,9 @@ class FrameWriter {
     std::string title = fmt::format("{} · step {} · t = {:.2f} s · replan {} of {}", d_.scene,
                                     r_.step, t_s, f_.replan + 1, d_.replans.size());
     if (!heading_.empty()) title = heading_ + " · " + title;
+    if (responsible_ >= 0)
+      title += fmt::format(" · responsible: {} ({:.0f}% of RM)", d_.agents[responsible_].id,
+                           100 * responsible_share_);
     out_ += fmt::format("<text class=\"tt\" x=\"10\" y=\"{}\">{}</text>\n", SvgNumber(y0 + 18),
                         EscapeXml(title));
     std::vector<std::string> lines{
@@ -445,6 +462,8 @@ class FrameWriter {
   std::string& out_;
   int ego_;
   std::vector<int> humans_;                    // non-ego agents drawn, in agents order
+  int responsible_ = -1;                       // options.explain: the top contributor, or -1
+  double responsible_share_ = 0.0;             // its share of RM
   std::vector<std::array<double, 4>> labels_;  // px rectangles of the labels written
 };
 

@@ -37,6 +37,11 @@ struct RenderOptions {
   bool horizon_boxes = true;   ///< faint boxes of the humans at their last observed horizon row
   int strip_replans = 3;       ///< replans in a strip (RenderStripSvg), >= 1
   int play_interval_ms = 600;  ///< HTML animation: milliseconds per frame, >= 20
+  /// Highlight the replan's responsible agent: the log-based top contributor
+  /// of its RM (driving/scoring/attribution.h, what `hindsight explain`
+  /// and `score --steps` top_agent name), outlined in red and labelled
+  /// with its share; nothing when RM = 0 or the reward is not `tpp`.
+  bool explain = false;
 
   /// Empty when valid, else "view_radius_m = 0: must be > 0".
   std::string Validate() const;

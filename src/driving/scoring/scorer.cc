@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "driving/reward/reward.h"
+#include "driving/scoring/attribution.h"
 #include "driving/scoring/replay.h"
 #include "metrics/aggregate.h"
 #include "metrics/displacement.h"
@@ -28,6 +29,7 @@ struct StepValues {
   double grm = kNaN, rm = kNaN, r_exec = kNaN, r_best = kNaN, best = kNaN;
   double ade = kNaN, minade = kNaN, fde = kNaN, minfde = kNaN;
   double trfd_q = kNaN, trfd_flag = kNaN;
+  double top_agent = kNaN, top_share = kNaN;
 };
 
 }  // namespace
@@ -129,6 +131,8 @@ std::vector<std::string> StepColumns(const MetricSet& m) {
   if (m.ade) cols.insert(cols.end(), {"ade", "minade"});
   if (m.fde) cols.insert(cols.end(), {"fde", "minfde"});
   if (m.trfd) cols.insert(cols.end(), {"trfd_q", "trfd_flag"});
+  // Last, so that the columns before keep their positions.
+  if (m.rm) cols.insert(cols.end(), {"top_agent", "top_share"});
   return cols;
 }
 
@@ -160,6 +164,10 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
       v.r_exec = regret.r_exec;
       v.r_best = regret.r_best;
       v.best = regret.best;
+      if (m.rm && options.keep_steps && IsDecomposable(*reward) && regret.rm > 0.0) {
+        const auto [agent, share] = TopContributor(d, r, *reward, lanes, regret);
+        if (agent >= 0) v.top_agent = agent, v.top_share = share;
+      }
       if (m.trfd && r.predicted_rewards) {
         // Against the float64 reward: the logged rewards are float64 (ReplayOptions).
         if (const auto q =
@@ -224,6 +232,7 @@ SceneScores ScoreDeployment(const Deployment& d, const ScoreOptions& options,
       if (m.ade) out.step_values.insert(out.step_values.end(), {v.ade, v.minade});
       if (m.fde) out.step_values.insert(out.step_values.end(), {v.fde, v.minfde});
       if (m.trfd) out.step_values.insert(out.step_values.end(), {v.trfd_q, v.trfd_flag});
+      if (m.rm) out.step_values.insert(out.step_values.end(), {v.top_agent, v.top_share});
     }
   }
   return out;

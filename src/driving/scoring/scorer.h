@@ -84,7 +84,11 @@ std::vector<std::string> SceneColumns(const MetricSet& metrics);
 /// options.closed_loop.
 std::vector<std::string> SceneColumns(const ScoreOptions& options);
 /// The per-replan columns: grm, rm, r_exec, r_best, best, ade, minade, fde,
-/// minfde, trfd_q, trfd_flag (those the metrics need).
+/// minfde, trfd_q, trfd_flag, top_agent, top_share (those the metrics need;
+/// the last two with rm). top_agent is the log-based top contributor of the
+/// replan's RM (driving/scoring/attribution.h TopContributor) as its index
+/// in the log's agent list, top_share its fraction of RM; both NaN when RM =
+/// 0, no agent has a positive share, or the reward is not `tpp`.
 std::vector<std::string> StepColumns(const MetricSet& metrics);
 
 /// The scores of one scene.

@@ -89,6 +89,20 @@ AgentTrack Track(int agent, const std::string& id, const std::string& type, cons
   return t;
 }
 
+// The planner's problem at a replan: the snapshot, the route's reference and
+// the lane the ego is in (-1: none). One function for the closed loop and
+// ReplanFromLog, so that both make the same call.
+PlanningProblem Problem(const Scenario& scenario, const LaneNetwork& network, const EgoRoute& route,
+                        int lane, const SceneSnapshot& snapshot) {
+  PlanningProblem problem;
+  problem.scene = &snapshot;
+  problem.reference = &route.reference();
+  problem.lane_width_m = lane >= 0 ? network.width_m(lane) : 3.6;
+  problem.speed_limit_mps = lane >= 0 ? network.speed_limit_mps(lane, scenario.ego_speed_limit_mps)
+                                      : scenario.ego_speed_limit_mps;
+  return problem;
+}
+
 // The log's record of one replan: the candidate set, the executed leaf, the
 // predictions of its branch and its predicted rewards.
 Replan LoggedReplan(const PlanResult& plan, const SceneSnapshot& snapshot, int step,
@@ -337,13 +351,7 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
       for (int i = 0; i < num_humans; ++i)
         snapshot.humans.push_back(Track(i + 1, log.agents[i + 1].id, log.agents[i + 1].type,
                                         human_sizes[i], rows[i + 1], step, history_steps));
-      PlanningProblem problem;
-      problem.scene = &snapshot;
-      problem.reference = &route.reference();
-      problem.lane_width_m = lane >= 0 ? network.width_m(lane) : 3.6;
-      problem.speed_limit_mps = lane >= 0
-                                    ? network.speed_limit_mps(lane, scenario.ego_speed_limit_mps)
-                                    : scenario.ego_speed_limit_mps;
+      const PlanningProblem problem = Problem(scenario, network, route, lane, snapshot);
 
       const auto t0 = std::chrono::steady_clock::now();
       PlanResult plan = planner.Plan(problem, predictor);
@@ -409,6 +417,45 @@ SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& pre
   if (!options.log_replans) log.provenance.emplace_back("replans", "not logged");
   ValidateDeployment(log, scenario.id);
   return result;
+}
+
+PlanResult ReplanFromLog(const Scenario& scenario, const Deployment& log, std::size_t replan,
+                         const Predictor& predictor, const SimulationOptions& options) {
+  const double dt = scenario.dt_s;
+  if (std::string e = options.ValidateFor(dt); !e.empty())
+    ThrowInvalid("simulation options: {}", e);
+  if (replan >= log.replans.size())
+    ThrowInvalid("scene \"{}\": replan {} out of range ({} replans)", log.scene, replan,
+                 log.replans.size());
+  const int ego_index = log.ego_index();
+  if (ego_index != 0 || log.dt_s != dt)
+    ThrowInvalid("scene \"{}\": not a log of this scenario (ego first, dt_s = {})", log.scene, dt);
+  const std::int64_t step = log.replans[replan].step;
+  const int replan_every = WholeSteps(options.replan_period_s, dt);
+  if (step % replan_every != 0)
+    ThrowInvalid(
+        "scene \"{}\": replan at step {} is not a multiple of the replan period ({} steps)",
+        log.scene, step, replan_every);
+  const int history_steps = static_cast<int>(std::llround(options.history_s / dt));
+  const LaneNetwork network(scenario.map);
+  const TreePlanner planner(options.planner);
+  EgoRoute route(network, scenario.ego_route);
+  // The route is path dependent: replay its updates at every earlier replan.
+  const std::vector<State>& ego_rows = log.agents[ego_index].rows;
+  int lane = -1;
+  for (std::int64_t s = 0; s <= step; s += replan_every) lane = route.Update(ego_rows[s]);
+  SceneSnapshot snapshot;
+  snapshot.dt_s = dt;
+  snapshot.step = step;
+  snapshot.lanes = &network;
+  snapshot.ego = Track(0, "ego", "vehicle", scenario.ego_size, ego_rows, step, history_steps);
+  for (int i = 1; i < static_cast<int>(log.agents.size()); ++i) {
+    const Agent& a = log.agents[i];
+    if (static_cast<std::size_t>(step) >= a.rows.size())
+      ThrowInvalid("scene \"{}\": agent \"{}\" has no row at step {}", log.scene, a.id, step);
+    snapshot.humans.push_back(Track(i, a.id, a.type, a.size, a.rows, step, history_steps));
+  }
+  return planner.Plan(Problem(scenario, network, route, lane, snapshot), predictor);
 }
 
 }  // namespace hindsight

@@ -212,4 +212,19 @@ struct SimulationResult {
 SimulationResult SimulateScenario(const Scenario& scenario, const Predictor& predictor,
                                   const SimulationOptions& options = {});
 
+/// The planner's call at logged replan `replan` of `log`, made again from the
+/// log: `log` is what SimulateScenario(scenario, ·, options) wrote (or a store's
+/// copy of it: float64 rows round-trip exactly). The snapshot comes from the
+/// log's rows (options.history_s of history), the ego's route is replayed
+/// through every earlier replan, and the problem is built by the closed loop's
+/// own code; only the traffic is not re-run (the predictor sees nothing of
+/// it). With the predictor of the run it returns the logged candidate set
+/// and executed index bit for bit (tested); with another one (e.g. one that
+/// replaces an agent's prediction by its observed future) it answers "what
+/// would the planner have done". Throws InvalidInput when `replan` is out of
+/// range, the options are invalid, or the log does not fit the scenario
+/// (dt_s, a step off the replan period, an agent without a row at the step).
+PlanResult ReplanFromLog(const Scenario& scenario, const Deployment& log, std::size_t replan,
+                         const Predictor& predictor, const SimulationOptions& options = {});
+
 }  // namespace hindsight
