@@ -116,7 +116,8 @@ TEST_F(ExplainCliTest, ScoreStepsRenderAndReport) {
            std::to_string(s["step"].get<long long>()), "--explain", "--out", "x.svg"});
     const std::string svg = ReadFile(Path("x.svg"));
     EXPECT_THAT(svg, HasSubstr("class=\"rs\""));
-    EXPECT_THAT(svg, HasSubstr("responsible: " + s["top_agent"].get<std::string>()));
+    EXPECT_THAT(svg, HasSubstr(">" + s["top_agent"].get<std::string>() + " · "));  // its label
+    EXPECT_THAT(svg, HasSubstr("% of RM"));
   }
   ExpectOneLineError(Run({"report", At("sim.db"), "--scores", "s.csv", "--explain", "s.csv",
                           "--no-renders", "--out", "r2.html"}),

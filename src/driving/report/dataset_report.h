@@ -18,6 +18,8 @@
 //   5. the failure table: the top-N scenes by GRM with their scores and,
 //      when the table has them, closed-loop measures, each linked to its
 //      animated replan page (driving/report/render.h) [failures, failure-table];
+//      with options.explain_json, the responsible agents of the explained
+//      replans (driving/report/explain_section.h) [explain, explain-table];
 //   6. one section per case study (driving/report/casestudy_report.h)
 //      [casestudy-1, casestudy-2, ...];
 //   7. when given, further figures: SVG files made elsewhere (the

@@ -397,9 +397,6 @@ class FrameWriter {
     std::string title = fmt::format("{} · step {} · t = {:.2f} s · replan {} of {}", d_.scene,
                                     r_.step, t_s, f_.replan + 1, d_.replans.size());
     if (!heading_.empty()) title = heading_ + " · " + title;
-    if (responsible_ >= 0)
-      title += fmt::format(" · responsible: {} ({:.0f}% of RM)", d_.agents[responsible_].id,
-                           100 * responsible_share_);
     out_ += fmt::format("<text class=\"tt\" x=\"10\" y=\"{}\">{}</text>\n", SvgNumber(y0 + 18),
                         EscapeXml(title));
     std::vector<std::string> lines{
