@@ -58,6 +58,7 @@ void AddReportCommand(CLI::App& app) {
     options.top = ParseOption([&] { return TopSpec::Parse(args->top); });
     options.renders_dir = args->no_renders ? "" : args->renders;
     options.explain_json = args->explain;
+    options.render.explain = !args->explain.empty();  // the scene pages outline the agent too
     if (!args->no_renders && args->renders.empty())
       throw UsageError("report: --renders: must not be empty (use --no-renders for no pages)");
     args->flags.Check("report: ", options.Validate());

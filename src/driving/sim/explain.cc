@@ -135,7 +135,9 @@ SceneExplanation ExplainScene(const Deployment& d, std::optional<std::int64_t> s
                                  CausalOptions{options.beta, options.precision, options.radius_m});
   } catch (const InvalidInput& e) {
     out.causal_skipped = e.what();
-  } catch (const Unavailable& e) {
+  } catch (const Unavailable& e) {  // e.g. a learned predictor without the plugin
+    out.causal_skipped = e.what();
+  } catch (const IoError& e) {  // e.g. a checkpoint that is not there any more
     out.causal_skipped = e.what();
   }
   return out;
