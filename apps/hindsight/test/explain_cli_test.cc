@@ -18,10 +18,11 @@ namespace {
 namespace fs = std::filesystem;
 using namespace cli_harness;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 class ExplainCliTest : public CliFixture {
  protected:
-  // Two simulated scenes (stopped_truck-0000, intersection-0001, 4 s each)
+  // Two simulated scenes (stopped_truck-0000, intersection-0001, 6 s each)
   // and three example scenes.
   static void SetUpTestSuite() {
     store_dir_ = new fs::path(fs::temp_directory_path() /
@@ -29,7 +30,7 @@ class ExplainCliTest : public CliFixture {
     fs::remove_all(*store_dir_);
     fs::create_directories(*store_dir_);
     RunResult r =
-        RunIn(*store_dir_, {"simulate", "--suite", "default", "--scenes", "2", "--duration", "4",
+        RunIn(*store_dir_, {"simulate", "--suite", "default", "--scenes", "2", "--duration", "6",
                             "--predictor", "idm", "--out", "sim.db", "--quiet"});
     ASSERT_EQ(r.exit_code, kOk) << r.err;
     r = RunIn(*store_dir_, {"example", "--out", "demo.db", "--scenes", "3"});
@@ -58,6 +59,7 @@ TEST_F(ExplainCliTest, SimulatedSceneSplitsAndReplansCausally) {
   const auto& s = j["scenes"][0];
   EXPECT_EQ(s["scene"], "stopped_truck-0000");
   EXPECT_EQ(s["causal"]["reproduced"], true);
+  ASSERT_GT(s["rm"].get<double>(), 0.0);  // a replan with regret (step 40 at this seed)
   // The terms sum to RM (the float32 score's RM within its 1e-5).
   double sum = s["lane_term"].get<double>() + s["progress_term"].get<double>() +
                s["control_term"].get<double>();
@@ -103,22 +105,27 @@ TEST_F(ExplainCliTest, ScoreStepsRenderAndReport) {
   ASSERT_GT(lines.size(), 2u);
   EXPECT_THAT(lines[1], ::testing::EndsWith(",trfd_flag,top_agent,top_share"));
   EXPECT_EQ(Split(lines[1], ',')[8], "ade");  // scripts/main.sh reads $9: ade stays there
-  RunOk({"explain", At("sim.db"), "--top", "2", "--json", "e.json"});
-  const RunResult page = RunOk({"report", At("sim.db"), "--scores", "s.csv", "--explain", "e.json",
-                                "--no-renders", "--out", "r.html"});
+  // The example store's scenes have regret with a responsible agent (the
+  // short simulated ones may have none).
+  RunOk({"score", At("demo.db"), "--quiet", "--out", "d.csv"});
+  RunOk({"explain", At("demo.db"), "--top", "3", "--json", "e.json"});
+  RunOk({"report", At("demo.db"), "--scores", "d.csv", "--explain", "e.json", "--no-renders",
+         "--out", "r.html"});
   const std::string html = ReadFile(Path("r.html"));
   EXPECT_THAT(html, HasSubstr("<section id=\"explain\">"));
-  EXPECT_THAT(html, HasSubstr("stopped_truck-0000"));
+  EXPECT_THAT(html, HasSubstr("<td>cut-in-0002</td>"));
   const nlohmann::json j = nlohmann::json::parse(ReadFile(Path("e.json")));
   const auto& s = j["scenes"][0];
-  if (s["top_agent"].is_string()) {
-    RunOk({"render", At("sim.db"), "--scene", s["scene"], "--step",
-           std::to_string(s["step"].get<long long>()), "--explain", "--out", "x.svg"});
-    const std::string svg = ReadFile(Path("x.svg"));
-    EXPECT_THAT(svg, HasSubstr("class=\"rs\""));
-    EXPECT_THAT(svg, HasSubstr(">" + s["top_agent"].get<std::string>() + " · "));  // its label
-    EXPECT_THAT(svg, HasSubstr("% of RM"));
-  }
+  ASSERT_TRUE(s["top_agent"].is_string()) << s.dump();  // the highest-GRM replan has one
+  RunOk({"render", At("demo.db"), "--scene", s["scene"], "--step",
+         std::to_string(s["step"].get<long long>()), "--explain", "--out", "x.svg"});
+  const std::string svg = ReadFile(Path("x.svg"));
+  EXPECT_THAT(svg, HasSubstr("class=\"rs\""));
+  EXPECT_THAT(svg, HasSubstr(">" + s["top_agent"].get<std::string>() + " · "));  // its label
+  EXPECT_THAT(svg, HasSubstr("% of RM"));
+  RunOk({"render", At("demo.db"), "--scene", s["scene"], "--step",
+         std::to_string(s["step"].get<long long>()), "--out", "y.svg"});
+  EXPECT_THAT(ReadFile(Path("y.svg")), Not(HasSubstr("class=\"rs\"")));  // only when asked
   ExpectOneLineError(Run({"report", At("sim.db"), "--scores", "s.csv", "--explain", "s.csv",
                           "--no-renders", "--out", "r2.html"}),
                      kInvalidInput, {"not a hindsight.explain/1 file"});

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "driving/io/score_files.h"
+#include "driving/report/explain_section.h"
 #include "driving/report/test/report_fixture.h"
 #include "metrics/failure_sets.h"
 #include "metrics/overlap.h"
@@ -157,6 +158,41 @@ TEST(DatasetReportTest, FurtherFiguresAreEmbeddedAsImagesInTheirOwnSection) {
   EXPECT_THAT(html, HasSubstr("<b>Figure 1.</b> Figure 3 &amp; more"));
   EXPECT_THAT(html, HasSubstr("(sn/figure3.svg)"));
   EXPECT_THAT(html, Not(HasSubstr("<style>p{}")));  // its styles stay inside the image
+}
+
+// The "Responsible agents" section of an explain JSON (hindsight.explain/1):
+// one row per replan, linked where the scene has a page, agreement counted.
+TEST(DatasetReportTest, ExplainSectionListsTheResponsibleAgents) {
+  const std::string json = R"({"format": "hindsight.explain/1", "scenes": [
+    {"scene": "s1", "step": 40, "grm": 0.5, "rm": 3.25, "top_agent": "h10", "top_share": 0.998,
+     "grm_agent": "h10", "causal": {"reproduced": true, "top_agent": "h10",
+       "agents": [{"agent": "h10", "rm_drop": 3.25}, {"agent": "h11", "rm_drop": 1.0}]}},
+    {"scene": "s2 & co", "step": 5, "grm": 0.1, "rm": 0.2, "top_agent": "h01", "top_share": 0.1,
+     "grm_agent": null, "causal": {"reproduced": true, "top_agent": "h02",
+       "agents": [{"agent": "h02", "rm_drop": 0.2}]}},
+    {"scene": "s3", "step": 0, "grm": 0, "rm": 0, "top_agent": null, "top_share": null,
+     "causal": null, "causal_skipped": "not a log of hindsight simulate"}],
+    "agreement": {"replans": 2, "causal_top": 2, "agree": 1}})";
+  DatasetReportInputs in = HandInputs();
+  in.explain_section = RenderExplainSection(json, "e.json", {{"s1", "renders/s1.html"}});
+  const std::string html = RenderDatasetReportHtml(HandTable(), in, Top2());
+  const auto xml = testing::CheckXml(html);
+  ASSERT_TRUE(xml.ok()) << xml.error;
+  EXPECT_LT(html.find("id=\"failures\""), html.find("<section id=\"explain\">"));
+  EXPECT_THAT(html, HasSubstr("<td><a href=\"renders/s1.html\">s1</a></td><td>40</td><td>0.500</td>"
+                              "<td>3.250</td><td>h10</td><td>100%</td><td>h10</td><td>h10</td>"
+                              "<td>3.250</td><td>yes</td>"));
+  EXPECT_THAT(html, HasSubstr("<td>s2 &amp; co</td>"));
+  EXPECT_THAT(html, HasSubstr("<td>h02</td><td>0.200</td><td>no</td>"));
+  EXPECT_THAT(html, HasSubstr("<td>not re-planned</td>"));
+  EXPECT_THAT(html, HasSubstr("Of 2 replans with RM &gt; 0"));
+  EXPECT_THAT(html, HasSubstr("in 1 of those it is the log's top contributor"));
+  EXPECT_THAT([] { RenderExplainSection("{\"format\": \"x\"}", "bad.json"); },
+              ::testing::ThrowsMessage<InvalidInput>(
+                  HasSubstr("bad.json: not a hindsight.explain/1 file")));
+  EXPECT_THAT([] { RenderExplainSection("not json", "bad.json"); },
+              ::testing::ThrowsMessage<InvalidInput>(
+                  HasSubstr("bad.json: not a hindsight.explain/1 file")));
 }
 
 TEST(DatasetReportTest, IsSelfContained) {

@@ -112,9 +112,10 @@ TEST(Attribution, ExecutedIsBestHasNoShares) {
   EXPECT_EQ(a.top_agent, -1);
   EXPECT_TRUE(std::isnan(a.top_share));
   for (const auto& agent : a.agents) EXPECT_TRUE(std::isnan(agent.share));
-  // Removing a1 still moves GRM (0 with a1 too, as the executed is the best):
-  // without a1 the executed candidate remains the best, so GRM stays 0.
+  // Without either agent candidate 1 is still the best (r_1 − r_0 = 0.80
+  // without a1, 2.62 without a2), so GRM stays 0 and no agent moves it.
   EXPECT_EQ(a.grm_agent, -1);
+  for (const auto& agent : a.agents) EXPECT_EQ(agent.grm_without, 0.0);
 }
 
 TEST(Attribution, ScoreStepsCarryTheTopContributor) {

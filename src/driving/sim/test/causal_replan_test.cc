@@ -50,6 +50,26 @@ TEST(CausalReplan, NothingReplacedReproducesTheLog) {
   }
 }
 
+// The same with the ego's driving perturbed (ego noise: the rows are not the
+// plans) and a replan period other than the default (read back from the
+// provenance).
+TEST(CausalReplan, ReproducesWithEgoNoiseAndAnotherReplanPeriod) {
+  const Scenario s = MakeScenario(Suite(3, 3.0), 2);
+  const auto idm = MakePredictorFactory("idm")();
+  SimulationOptions o;
+  o.ego_noise.scale = 1.0;
+  o.replan_period_s = 0.3;
+  const SimulationResult run = SimulateScenario(s, *idm, o);
+  const LogSimulation sim = RecoverSimulation(run.log);
+  EXPECT_EQ(sim.options.replan_period_s, 0.3);
+  ASSERT_GT(run.log.replans.size(), 5u);
+  for (std::size_t t = 0; t < run.log.replans.size(); ++t) {
+    const PlanResult again = ReplanFromLog(sim.scenario, run.log, t, *idm, sim.options);
+    EXPECT_EQ(again.candidates, run.log.replans[t].candidates) << t;
+    EXPECT_EQ(again.executed, run.log.replans[t].executed) << t;
+  }
+}
+
 // The correction itself: the corrected agent's every mode is its observed
 // future, the others untouched.
 TEST(CausalReplan, CorrectedPredictorReplacesOneAgent) {
