@@ -9,6 +9,10 @@
 #include <string_view>
 
 #include "core/error.h"
+#include "driving/io/scene_sources.h"
+#include "driving/io/store.h"
+#include "driving/report/render.h"
+#include "storage/id_list.h"
 
 namespace hindsight::cli {
 void PrintTable(const std::vector<std::string>& header,
@@ -103,6 +107,60 @@ void FlagBinder::Check(const std::string& prefix, const std::string& why) const 
 std::string Cell(double value, int digits) {
   if (std::isnan(value)) return "-";
   return fmt::format("{:.{}f}", value, digits);
+}
+
+namespace {
+
+constexpr std::size_t kIdsShown = 5;  // known scene ids listed for an unknown one
+constexpr int kStepsShown = 4;        // nearest replan steps listed for a bad --step
+
+// A few of `known`, those sharing the longest prefix with `wanted` first
+// (then in store order), as "a", "b", ... (N scenes).
+std::string SomeIds(const std::vector<std::string>& known, const std::string& wanted) {
+  auto common = [&](const std::string& id) {
+    std::size_t n = 0;
+    while (n < id.size() && n < wanted.size() && id[n] == wanted[n]) ++n;
+    return n;
+  };
+  if (known.empty()) return "it has no scenes";
+  std::vector<std::string> nearest = known;
+  std::stable_sort(nearest.begin(), nearest.end(), [&](const std::string& a, const std::string& b) {
+    return common(a) > common(b);
+  });
+  return fmt::format("known: {} ({} scene{})", QuoteSomeIds(nearest, kIdsShown), known.size(),
+                     known.size() == 1 ? "" : "s");
+}
+
+}  // namespace
+
+Deployment LoadScene(const std::string& command, const std::string& input, const std::string& id) {
+  const bool store = IsSqliteFile(input) || input.ends_with(".db") || input.ends_with(".sqlite");
+  std::vector<std::string> known;
+  if (store) {
+    const auto s = DeploymentStore::Open(input, DeploymentStore::Mode::kReadOnly);
+    if (s.Has(id)) return s.Get(id);
+    known = s.Ids();
+  } else {
+    auto source = OpenSceneSource({input});
+    for (std::size_t i = 0; i < source->size(); ++i) {
+      Deployment d = source->Load(i, 0);
+      if (d.scene == id) return d;
+      known.push_back(d.scene);
+    }
+  }
+  ThrowInvalid("{}: {}: no scene \"{}\"; {}", command, input, id, SomeIds(known, id));
+}
+
+std::size_t ReplanAtStep(const std::string& command, const std::string& input, const Deployment& d,
+                         std::int64_t step) {
+  if (const auto replan = FindReplanAtStep(d, step)) return *replan;
+  if (d.replans.empty())
+    ThrowInvalid("{}: {}: scene \"{}\" has no replans", command, input, d.scene);
+  ThrowInvalid(
+      "{}: {}: scene \"{}\": --step {} is not a replan step; nearest replan steps: {} ({} replans, "
+      "steps {}..{})",
+      command, input, d.scene, step, fmt::join(NearestReplanSteps(d, step, kStepsShown), ", "),
+      d.replans.size(), d.replans.front().step, d.replans.back().step);
 }
 
 }  // namespace hindsight::cli

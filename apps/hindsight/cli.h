@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "driving/log/deployment.h"
 #include "driving/reward/reward.h"
 
 namespace hindsight::cli {
@@ -103,6 +104,19 @@ void AddPrecisionFlags(CLI::App* cmd, RewardPrecision* precision);
 /// [0, 2^64 - 1], anything else (a sign, a fraction, 2^64) a usage error.
 /// (CLI11 alone would wrap -1 and saturate 2^64 to 2^64 - 1 silently.)
 CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string& help);
+
+/// The scene `id` of a store (read by id: no other scene is loaded) or of a
+/// JSON / JSON Lines file (parsed and validated whole). Throws InvalidInput
+/// "<command>: <input>: no scene "x"; known: "a", "b", ... (N scenes)", the
+/// ids sharing the longest prefix with `id` first.
+Deployment LoadScene(const std::string& command, const std::string& input, const std::string& id);
+
+/// The index of the replan of `d` at simulation step `step`; throws
+/// InvalidInput "<command>: <input>: scene "x": --step 7 is not a replan
+/// step; nearest replan steps: 5, 10 (N replans, steps a..b)", or "... has no
+/// replans".
+std::size_t ReplanAtStep(const std::string& command, const std::string& input, const Deployment& d,
+                         std::int64_t step);
 
 /// Prints a table with a header row and right-aligned columns to stdout.
 void PrintTable(const std::vector<std::string>& header,

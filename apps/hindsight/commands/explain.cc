@@ -3,42 +3,15 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <optional>
 
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
 #include "driving/io/scene_sources.h"
-#include "driving/io/store.h"
 #include "storage/atomic_file.h"
-#include "storage/id_list.h"
 
 namespace hindsight::cli {
-namespace {
-
-// The scene `id` of a store (read by id) or of a JSON / JSON Lines file.
-Deployment LoadExplainedScene(const std::string& input, const std::string& id) {
-  const bool store = IsSqliteFile(input) || input.ends_with(".db") || input.ends_with(".sqlite");
-  std::vector<std::string> known;
-  if (store) {
-    const auto s = DeploymentStore::Open(input, DeploymentStore::Mode::kReadOnly);
-    if (s.Has(id)) return s.Get(id);
-    known = s.Ids();
-  } else {
-    auto source = OpenSceneSource({input});
-    for (std::size_t i = 0; i < source->size(); ++i) {
-      Deployment d = source->Load(i, 0);
-      if (d.scene == id) return d;
-      known.push_back(d.scene);
-    }
-  }
-  if (known.empty()) ThrowInvalid("explain: {}: no scene \"{}\"; it has no scenes", input, id);
-  ThrowInvalid("explain: {}: no scene \"{}\"; known: {} ({} scenes)", input, id,
-               QuoteSomeIds(known, 5), known.size());
-}
-
-}  // namespace
 
 void AddExplainCommand(CLI::App& app) {
   struct Args {
@@ -93,8 +66,10 @@ void AddExplainCommand(CLI::App& app) {
       auto source = OpenSceneSource({args->input});
       all = ExplainTopScenes(*source, *args->top, opt);
     } else {
-      const Deployment d = LoadExplainedScene(args->input, args->scene);
-      all.push_back(ExplainScene(d, args->step, opt, args->input));
+      const Deployment d = LoadScene("explain", args->input, args->scene);
+      std::optional<std::size_t> replan;
+      if (args->step) replan = ReplanAtStep("explain", args->input, d, *args->step);
+      all.push_back(ExplainScene(d, replan, opt, args->input));
     }
     for (std::size_t i = 0; i < all.size(); ++i)
       std::fputs((i > 0 ? "\n" + FormatExplanation(all[i], args->agents)

@@ -10,55 +10,9 @@
 
 #include "apps/hindsight/cli.h"
 #include "core/error.h"
-#include "driving/io/scene_sources.h"
-#include "driving/io/store.h"
 #include "storage/atomic_file.h"
-#include "storage/id_list.h"
 
 namespace hindsight::cli {
-namespace {
-
-constexpr std::size_t kIdsShown = 5;  // known scene ids listed for an unknown one
-constexpr int kStepsShown = 4;        // nearest replan steps listed for a bad --step
-
-// A few of `known`, those sharing the longest prefix with `wanted` first
-// (then in store order), as "a", "b", ... (N scenes).
-std::string SomeIds(const std::vector<std::string>& known, const std::string& wanted) {
-  auto common = [&](const std::string& id) {
-    std::size_t n = 0;
-    while (n < id.size() && n < wanted.size() && id[n] == wanted[n]) ++n;
-    return n;
-  };
-  if (known.empty()) return "it has no scenes";
-  std::vector<std::string> nearest = known;
-  std::stable_sort(nearest.begin(), nearest.end(), [&](const std::string& a, const std::string& b) {
-    return common(a) > common(b);
-  });
-  return fmt::format("known: {} ({} scene{})", QuoteSomeIds(nearest, kIdsShown), known.size(),
-                     known.size() == 1 ? "" : "s");
-}
-
-// The scene `id` of a store or a JSON / JSON Lines file. Stores are read by
-// id (no other scene is loaded); files are parsed and validated whole.
-Deployment LoadScene(const std::string& input, const std::string& id) {
-  const bool store = IsSqliteFile(input) || input.ends_with(".db") || input.ends_with(".sqlite");
-  std::vector<std::string> known;
-  if (store) {
-    const auto s = DeploymentStore::Open(input, DeploymentStore::Mode::kReadOnly);
-    if (s.Has(id)) return s.Get(id);
-    known = s.Ids();
-  } else {
-    auto source = OpenSceneSource({input});
-    for (std::size_t i = 0; i < source->size(); ++i) {
-      Deployment d = source->Load(i, 0);
-      if (d.scene == id) return d;
-      known.push_back(d.scene);
-    }
-  }
-  ThrowInvalid("render: {}: no scene \"{}\"; {}", input, id, SomeIds(known, id));
-}
-
-}  // namespace
 
 void AddRenderCommand(CLI::App& app) {
   struct Args {
@@ -109,21 +63,9 @@ void AddRenderCommand(CLI::App& app) {
     CheckOutputExtension("--out", args->out, {".svg", ".html"});
     const bool html = args->out.ends_with(".html");
 
-    const Deployment d = LoadScene(args->input, args->scene);
+    const Deployment d = LoadScene("render", args->input, args->scene);
     std::optional<std::size_t> replan;
-    if (args->step) {
-      replan = FindReplanAtStep(d, *args->step);
-      if (!replan) {
-        if (d.replans.empty())
-          ThrowInvalid("render: {}: scene \"{}\" has no replans", args->input, d.scene);
-        ThrowInvalid(
-            "render: {}: scene \"{}\": --step {} is not a replan step; nearest replan steps: {} "
-            "({} replans, steps {}..{})",
-            args->input, d.scene, *args->step,
-            fmt::join(NearestReplanSteps(d, *args->step, kStepsShown), ", "), d.replans.size(),
-            d.replans.front().step, d.replans.back().step);
-      }
-    }
+    if (args->step) replan = ReplanAtStep("render", args->input, d, *args->step);
     std::string document;
     std::string what;
     if (html) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -11,19 +12,15 @@
 #include "metrics/regret.h"
 
 namespace hindsight {
-namespace {
-
-const std::string* Provenance(const Deployment& log, const std::string& key) {
+const std::string* FindProvenance(const Deployment& log, const std::string& key) {
   for (const auto& [k, v] : log.provenance)
     if (k == key) return &v;
   return nullptr;
 }
 
-}  // namespace
-
 LogSimulation RecoverSimulation(const Deployment& log) {
   auto need = [&](const char* key) -> const std::string& {
-    const std::string* v = Provenance(log, key);
+    const std::string* v = FindProvenance(log, key);
     if (v == nullptr)
       ThrowInvalid(
           "scene \"{}\": not a log of hindsight simulate (no provenance {}): the causal re-plan "
@@ -52,7 +49,11 @@ LogSimulation RecoverSimulation(const Deployment& log) {
 
   SuiteOptions suite;
   suite.behavior = need("behavior");
-  if (const std::string* r = Provenance(log, "replicate")) suite.replicate = std::stoi(*r);
+  if (const std::string* r = FindProvenance(log, "replicate")) {
+    const auto [end, ec] = std::from_chars(r->data(), r->data() + r->size(), suite.replicate);
+    if (ec != std::errc() || end != r->data() + r->size())
+      ThrowInvalid("scene \"{}\": provenance replicate = \"{}\": not an integer", log.scene, *r);
+  }
   suite.dt_s = log.dt_s;
   const int ego = log.ego_index();
   // The log runs one planning horizon past the scene's duration (SimulateScenario).

@@ -20,6 +20,9 @@
 
 namespace hindsight {
 
+/// The value of provenance key `key` of `log`, or null.
+const std::string* FindProvenance(const Deployment& log, const std::string& key);
+
 /// What re-planning a simulated log needs, recovered from the log itself.
 struct LogSimulation {
   Scenario

@@ -9,15 +9,10 @@
 #include "core/error.h"
 #include "driving/prediction/registry.h"
 #include "driving/scoring/replay.h"
+#include "driving/scoring/scene_grm.h"
 
 namespace hindsight {
 namespace {
-
-const std::string* Provenance(const Deployment& d, const std::string& key) {
-  for (const auto& [k, v] : d.provenance)
-    if (k == key) return &v;
-  return nullptr;
-}
 
 bool HasPredictions(const Deployment& d) {
   for (const Replan& r : d.replans)
@@ -30,23 +25,8 @@ std::string Prefix(const std::string& origin, const Deployment& d) {
                         : fmt::format("{}: scene \"{}\"", origin, d.scene);
 }
 
-// The `count` replan steps nearest to `step`, ascending.
-std::string Nearest(const Deployment& d, std::int64_t step) {
-  std::vector<std::int64_t> steps;
-  for (const Replan& r : d.replans) steps.push_back(r.step);
-  std::stable_sort(steps.begin(), steps.end(), [&](std::int64_t a, std::int64_t b) {
-    return std::llabs(a - step) < std::llabs(b - step);
-  });
-  steps.resize(std::min<std::size_t>(steps.size(), 4));
-  std::sort(steps.begin(), steps.end());
-  return fmt::format("{}", fmt::join(steps, ", "));
-}
-
 std::size_t HighestGrm(const std::vector<ReplanReplay>& replay) {
-  std::size_t best = 0;
-  for (std::size_t t = 1; t < replay.size(); ++t)
-    if (replay[t].regret.grm > replay[best].regret.grm) best = t;
-  return best;
+  return TopGrmReplans(replay, 1).front();
 }
 
 std::string Id(const SceneExplanation& e, int agent) {
@@ -88,7 +68,7 @@ std::string SceneExplainOptions::Validate() const {
   return {};
 }
 
-SceneExplanation ExplainScene(const Deployment& d, std::optional<std::int64_t> step,
+SceneExplanation ExplainScene(const Deployment& d, std::optional<std::size_t> replan,
                               const SceneExplainOptions& options, const std::string& origin) {
   if (const std::string why = options.Validate(); !why.empty())
     ThrowInvalid("explain options: {}", why);
@@ -103,26 +83,17 @@ SceneExplanation ExplainScene(const Deployment& d, std::optional<std::int64_t> s
   if (!IsDecomposable(*reward))
     ThrowInvalid("{}: reward.name = \"{}\": not a sum over agents (explain splits \"tpp\")", where,
                  d.reward.name);
-  std::size_t replan = 0;
-  if (step) {
-    bool found = false;
-    for (std::size_t t = 0; t < d.replans.size(); ++t)
-      if (d.replans[t].step == *step) replan = t, found = true;
-    if (!found)
-      ThrowInvalid(
-          "{}: --step {} is not a replan step; nearest replan steps: {} ({} replans, steps "
-          "{}..{})",
-          where, *step, Nearest(d, *step), d.replans.size(), d.replans.front().step,
-          d.replans.back().step);
-  } else {
-    replan = HighestGrm(ReplayScene(d, ReplayOptions{options.beta, options.precision}, origin));
-  }
+  if (replan && *replan >= d.replans.size())
+    ThrowInvalid("{}: replan {} out of range ({} replans)", where, *replan, d.replans.size());
+  const std::size_t chosen =
+      replan ? *replan
+             : HighestGrm(ReplayScene(d, ReplayOptions{options.beta, options.precision}, origin));
   SceneExplanation out;
   out.scene = d.scene;
-  if (const std::string* t = Provenance(d, "template")) out.template_name = *t;
-  if (const std::string* p = Provenance(d, "predictor")) out.predictor = *p;
+  if (const std::string* t = FindProvenance(d, "template")) out.template_name = *t;
+  if (const std::string* p = FindProvenance(d, "predictor")) out.predictor = *p;
   for (const Agent& a : d.agents) out.agent_ids.push_back(a.id);
-  out.attribution = ExplainReplan(d, replan, *reward, LaneLocator(d.map),
+  out.attribution = ExplainReplan(d, chosen, *reward, LaneLocator(d.map),
                                   ExplainOptions{options.beta, options.precision});
   if (!options.causal) {
     out.causal_skipped = "not asked for (--no-causal)";
@@ -131,7 +102,7 @@ SceneExplanation ExplainScene(const Deployment& d, std::optional<std::int64_t> s
   try {
     const LogSimulation sim = RecoverSimulation(d);
     const auto predictor = MakePredictorFactory(sim.predictor)();
-    out.causal = ExplainCausally(sim, d, replan, *predictor,
+    out.causal = ExplainCausally(sim, d, chosen, *predictor,
                                  CausalOptions{options.beta, options.precision, options.radius_m});
   } catch (const InvalidInput& e) {
     out.causal_skipped = e.what();

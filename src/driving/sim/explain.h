@@ -41,15 +41,15 @@ struct SceneExplanation {
   std::string causal_skipped;  ///< why there is no causal part ("" when there is)
 };
 
-/// Explains the replan of `d` at simulation step `step`, or without one the
-/// highest-GRM replan (ties to the earlier). `origin` (the store) prefixes
-/// errors. Throws InvalidInput: "<origin>: scene "x": --step 7 is not a
-/// replan step; nearest replan steps: 5, 10 ...", "... has no replans",
-/// "... has no predictions (explain sets each agent's share beside its
-/// prediction error)", an unregistered or non-`tpp` reward, bad options.
-/// The causal part is skipped (causal_skipped says why) for a log that is not
-/// a simulated one or whose predictor cannot be made here.
-SceneExplanation ExplainScene(const Deployment& d, std::optional<std::int64_t> step,
+/// Explains replan `replan` of `d` (an index into d.replans), or without
+/// one the highest-GRM replan (TopGrmReplans: ties to the earlier). `origin`
+/// (the store) prefixes errors. Throws InvalidInput: "<origin>: scene "x"
+/// has no replans", "... has no predictions (explain sets each agent's share
+/// beside its prediction error ...)", a replan out of range, an unregistered
+/// or non-`tpp` reward, bad options. The causal part is skipped
+/// (causal_skipped says why) for a log that is not a simulated one or whose
+/// predictor cannot be made here.
+SceneExplanation ExplainScene(const Deployment& d, std::optional<std::size_t> replan,
                               const SceneExplainOptions& options, const std::string& origin = "");
 
 /// The `count` scenes of `source` whose highest-GRM replan ranks highest

@@ -201,6 +201,8 @@ TEST(Attribution, TermsSumToScoreRm) {
   }
 }
 
+TEST(Attribution, DefaultOptionsAreValid) { EXPECT_EQ(ExplainOptions{}.Validate(), ""); }
+
 TEST(Attribution, ErrorLines) {
   const Deployment d = GoldenLog();
   const auto reward = CreateSceneReward(d);

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "driving/io/deployment_json.h"
 #include "driving/prediction/registry.h"
+#include "driving/sim/explain.h"
 
 namespace hindsight {
 namespace {
@@ -96,6 +97,17 @@ TEST(CausalReplan, CorrectedPredictorReplacesOneAgent) {
   EXPECT_EQ(p.at(0, 1, 0, 2), (Point2{3, 3}));
   for (int h = 0; h < 3; ++h) EXPECT_EQ(p.at(0, 0, 0, h), base.at(0, 0, 0, h));
   EXPECT_EQ(p.probs, base.probs);
+}
+
+TEST(CausalReplan, DefaultOptionsAreValidAndBadOnesNamed) {
+  EXPECT_EQ(CausalOptions{}.Validate(), "");
+  EXPECT_EQ(SceneExplainOptions{}.Validate(), "");
+  CausalOptions c;
+  c.radius_m = 0;
+  EXPECT_THAT(c.Validate(), HasSubstr("radius_m = 0"));
+  SceneExplainOptions e;
+  e.beta = -1;
+  EXPECT_THAT(e.Validate(), HasSubstr("beta = -1"));
 }
 
 TEST(CausalReplan, LogsNotFromTheSimulatorAreRefused) {
