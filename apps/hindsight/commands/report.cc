@@ -14,7 +14,7 @@ namespace hindsight::cli {
 
 void AddReportCommand(CLI::App& app) {
   struct Args {
-    std::string store, scores, out, top = "20", renders = "renders", fdr;
+    std::string store, scores, out, top = "20", renders = "renders", fdr, explain;
     std::vector<std::string> case_studies, figures, monitors;
     bool no_renders = false;
     FlagBinder flags;
@@ -48,6 +48,8 @@ void AddReportCommand(CLI::App& app) {
   cmd->add_option("--fdr", args->fdr,
                   "The p-value file of mine --reference --fdr --pvalues (.csv): a section with\n"
                   "the calibrated failure set next to the --top set");
+  cmd->add_option("--explain", args->explain,
+                  "A `hindsight explain --json` file: adds a \"Responsible agents\" section");
   cmd->add_option("--top", args->top,
                   "Failure sets: a count N >= 1 or a fraction in (0, 1), as for mine --top")
       ->capture_default_str();
@@ -63,6 +65,8 @@ void AddReportCommand(CLI::App& app) {
     DatasetReportOptions options;
     options.top = ParseOption([&] { return TopSpec::Parse(args->top); });
     options.renders_dir = args->no_renders ? "" : args->renders;
+    options.explain_json = args->explain;
+    options.render.explain = !args->explain.empty();  // the scene pages outline the agent too
     if (!args->no_renders && args->renders.empty())
       throw UsageError("report: --renders: must not be empty (use --no-renders for no pages)");
     args->flags.Check("report: ", options.Validate());

@@ -18,6 +18,8 @@
 //   5. the failure table: the top-N scenes by GRM with their scores and,
 //      when the table has them, closed-loop measures, each linked to its
 //      animated replan page (driving/report/render.h) [failures, failure-table];
+//      with options.explain_json, the responsible agents of the explained
+//      replans (driving/report/explain_section.h) [explain, explain-table];
 //   6. one section per case study (driving/report/casestudy_report.h)
 //      [casestudy-1, casestudy-2, ...];
 //   7. when given, the calibrated failure set of `mine --reference --fdr
@@ -69,6 +71,9 @@ struct DatasetReportOptions {
   /// (driving/io/fdr_file.h): the "Calibrated failure set" section
   /// (driving/report/fdr_section.h); empty: none.
   std::filesystem::path fdr_pvalues;
+  /// A `hindsight explain --json` file: adds the "Responsible agents" section
+  /// (driving/report/explain_section.h) after the failure table; empty: none.
+  std::filesystem::path explain_json;
 
   /// Empty when valid, else "bins_per_decade = 0: must be in [1, 20]".
   std::string Validate() const;
@@ -98,6 +103,7 @@ struct DatasetReportInputs {
   std::vector<MonitorEvaluation> monitors;
   std::optional<FdrFile> fdr;         ///< the calibrated failure set, when given
   std::string fdr_path;               ///< its file (shown)
+  std::string explain_section;        ///< RenderExplainSection's HTML, "" for none
 };
 
 /// A further figure to read from a file: its caption (empty: the file's
