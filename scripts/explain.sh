@@ -5,11 +5,18 @@
 #   1. one explained high-regret scene per template (a Markdown table),
 #   2. how often the log-based top contributor is the causal one,
 #   3. the distribution of top_share over the replans with RM > 0.
-# HINDSIGHT=path/to/hindsight picks the binary (default build/default/bin/
-# hindsight); results land in out/explain (OUT=dir overrides it). Needs jq.
+# HINDSIGHT=path/to/hindsight uses that binary instead of building
+# build/default (scripts/setup.sh, which also installs jq when missing);
+# results land in out/explain (OUT=dir overrides it).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-hs="${HINDSIGHT:-$repo/build/default/bin/hindsight}"
+if [[ -n "${HINDSIGHT:-}" ]]; then
+  hs="$(cd "$(dirname "$HINDSIGHT")" && pwd)/$(basename "$HINDSIGHT")"
+  command -v jq >/dev/null || { echo "explain.sh: needs jq (apt-get install -y jq, or run without HINDSIGHT)" >&2; exit 1; }
+else
+  "$repo/scripts/setup.sh" default --target hindsight jq
+  hs="$repo/build/default/bin/hindsight"
+fi
 out="${OUT:-$repo/out/explain}"
 mkdir -p "$out"
 cd "$out"
