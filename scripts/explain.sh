@@ -6,23 +6,14 @@
 #   2. how often the log-based top contributor is the causal one,
 #   3. the distribution of top_share over the replans with RM > 0.
 # HINDSIGHT=path/to/hindsight uses that binary instead of building
-# build/default (scripts/setup.sh, which also installs jq when missing);
-# results land in out/explain (OUT=dir overrides it).
+# build/default (scripts/job.sh); results land in out/explain (OUT=dir
+# overrides it). Needs jq (installed when missing).
 set -euo pipefail
-repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-if [[ -n "${HINDSIGHT:-}" ]]; then
-  hs="$(cd "$(dirname "$HINDSIGHT")" && pwd)/$(basename "$HINDSIGHT")"
-  command -v jq >/dev/null || { echo "explain.sh: needs jq (apt-get install -y jq, or run without HINDSIGHT)" >&2; exit 1; }
-else
-  "$repo/scripts/setup.sh" default --target hindsight jq
-  hs="$repo/build/default/bin/hindsight"
-fi
-out="${OUT:-$repo/out/explain}"
-mkdir -p "$out"
-cd "$out"
-"$hs" simulate --suite default --scenes 96 --predictor idm --out deploy.db --quiet
-"$hs" score deploy.db --out scores.csv --steps steps.csv --quiet
-"$hs" explain deploy.db --top 96 --json explain.json > explain.txt
+source "$(dirname "${BASH_SOURCE[0]}")/job.sh"
+job_start out/explain jq
+run simulate --suite default --scenes 96 --predictor idm --out deploy.db --quiet
+run score deploy.db --out scores.csv --steps steps.csv --quiet
+run explain deploy.db --top 96 --json explain.json > explain.txt
 
 echo "## 1. One high-regret scene per template (its highest-GRM scene, at its highest-GRM replan)"
 echo

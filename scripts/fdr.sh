@@ -14,25 +14,11 @@
 #   - the same with --by-template (each scene against its own template);
 #   - the report page with the calibrated section.
 # Results land in out/fdr (OUT=dir overrides it); HINDSIGHT=path uses that
-# binary instead of building build/default. Rerunning resumes: the stores
-# already there are kept.
+# binary instead of building build/default (scripts/job.sh). Rerunning
+# resumes: the stores already there are kept.
 set -euo pipefail
-repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-if [[ -n "${HINDSIGHT:-}" ]]; then
-  hs="$(cd "$(dirname "$HINDSIGHT")" && pwd)/$(basename "$HINDSIGHT")"
-else
-  "$repo/scripts/setup.sh" default --target hindsight
-  hs="$repo/build/default/bin/hindsight"
-fi
-out="${OUT:-$repo/out/fdr}"
-mkdir -p "$out"
-cd "$out"
-run() {
-  echo "== hindsight $*"
-  local start=$SECONDS
-  "$hs" "$@"
-  echo "   ($((SECONDS - start)) s)"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/job.sh"
+job_start out/fdr
 # Share of the p-values <= 0.05, 0.1, 0.2 in a --pvalues file (uniform under
 # the null: 0.05, 0.1, 0.2 up to sampling).
 calibration() {

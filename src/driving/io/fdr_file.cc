@@ -44,22 +44,7 @@ bool ParseCount(std::string_view s, std::size_t* out) {
 }
 
 void ParseParams(std::string_view line, const std::string& where, FdrFile* f) {
-  const std::string prefix = fmt::format("# {}", kFdrFormat);
-  if (line.substr(0, prefix.size()) != prefix)
-    ThrowInvalid("{}: first line = \"{}\": must start with \"{}\"", where, line.substr(0, 60),
-                 prefix);
-  std::string_view rest = line.substr(prefix.size());
-  while (!rest.empty()) {
-    rest.remove_prefix(std::min(rest.find_first_not_of(' '), rest.size()));
-    if (rest.empty()) break;
-    const std::size_t eq = rest.find('=');
-    if (eq == std::string_view::npos)
-      ThrowInvalid("{}: parameter \"{}\": must be key=value", where, rest.substr(0, 40));
-    const std::string key(rest.substr(0, eq));
-    rest.remove_prefix(eq + 1);
-    const std::size_t end = std::min(rest.find(' '), rest.size());
-    const std::string value(rest.substr(0, end));
-    rest.remove_prefix(end);
+  for (const auto& [key, value] : ParseHeaderParams(line, kFdrFormat, where)) {
     const bool ok = key == "column"         ? (f->column = value, !value.empty())
                     : key == "q"            ? ParseNumber(value, &f->q) && f->q > 0 && f->q < 1
                     : key == "m"            ? ParseCount(value, &f->m)

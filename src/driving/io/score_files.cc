@@ -197,25 +197,9 @@ bool ParseInt(std::string_view s, std::int64_t* out) {
 
 // Parses the "# <format> key=value ..." line.
 ScoreParams ParseCommentLine(std::string_view line, const char* format, const std::string& where) {
-  const std::string prefix = fmt::format("# {}", format);
-  if (line.substr(0, prefix.size()) != prefix ||
-      (line.size() > prefix.size() && line[prefix.size()] != ' '))
-    ThrowInvalid("{}: first line = \"{}\": must start with \"{}\"", where, line.substr(0, 60),
-                 prefix);
   ScoreParams p;
-  std::string_view rest = line.substr(prefix.size());
-  while (!rest.empty()) {
-    rest.remove_prefix(std::min(rest.find_first_not_of(' '), rest.size()));
-    if (rest.empty()) break;
-    const std::size_t eq = rest.find('=');
-    if (eq == std::string_view::npos)
-      ThrowInvalid("{}: parameter \"{}\": must be key=value", where, rest.substr(0, 40));
-    const std::string key(rest.substr(0, eq));
-    rest.remove_prefix(eq + 1);
-    // source= is last and takes the rest of the line (it may hold spaces).
-    const std::size_t end = key == "source" ? rest.size() : std::min(rest.find(' '), rest.size());
-    const std::string value(rest.substr(0, end));
-    rest.remove_prefix(end);
+  // source= is last and takes the rest of the line (it may hold spaces).
+  for (const auto& [key, value] : ParseHeaderParams(line, format, where, "source")) {
     std::int64_t i = 0;
     const bool ok = key == "beta"     ? ParseDouble(value, &p.beta)
                     : key == "trfd_p" ? ParseDouble(value, &p.trfd_p)
@@ -473,6 +457,34 @@ std::string CsvQuoted(const std::string& field) { return CsvField(field); }
 std::vector<std::string> SplitCsvLine(std::string_view line, const std::string& where) {
   return SplitCsv(line, where);
 }
+std::vector<std::pair<std::string, std::string>> ParseHeaderParams(std::string_view line,
+                                                                   std::string_view format,
+                                                                   const std::string& where,
+                                                                   std::string_view to_end_key) {
+  const std::string prefix = fmt::format("# {}", format);
+  if (line.substr(0, prefix.size()) != prefix ||
+      (line.size() > prefix.size() && line[prefix.size()] != ' '))
+    ThrowInvalid("{}: first line = \"{}\": must start with \"{}\"", where, line.substr(0, 60),
+                 prefix);
+  std::vector<std::pair<std::string, std::string>> params;
+  std::string_view rest = line.substr(prefix.size());
+  while (!rest.empty()) {
+    rest.remove_prefix(std::min(rest.find_first_not_of(' '), rest.size()));
+    if (rest.empty()) break;
+    const std::size_t eq = rest.find('=');
+    if (eq == std::string_view::npos)
+      ThrowInvalid("{}: parameter \"{}\": must be key=value", where, rest.substr(0, 40));
+    std::string key(rest.substr(0, eq));
+    rest.remove_prefix(eq + 1);
+    const std::size_t end = !to_end_key.empty() && key == to_end_key
+                                ? rest.size()
+                                : std::min(rest.find(' '), rest.size());
+    params.emplace_back(std::move(key), std::string(rest.substr(0, end)));
+    rest.remove_prefix(end);
+  }
+  return params;
+}
+
 std::string ShortestDouble(double v) { return FormatDouble(v); }
 
 }  // namespace hindsight

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "metrics/score_table.h"
@@ -68,5 +69,13 @@ std::string CsvQuoted(const std::string& field);
 std::vector<std::string> SplitCsvLine(std::string_view line, const std::string& where);
 /// Shortest round-trip form of a double.
 std::string ShortestDouble(double v);
+/// The parameters of a first line "# <format> key=value key=value ...", in
+/// order. The value of `to_end_key` (when given) runs to the end of the line,
+/// so it may hold spaces (a path). Throws InvalidInput prefixed with `where`
+/// when the line does not start with "# <format>" or a parameter is not
+/// key=value.
+std::vector<std::pair<std::string, std::string>> ParseHeaderParams(
+    std::string_view line, std::string_view format, const std::string& where,
+    std::string_view to_end_key = {});
 
 }  // namespace hindsight

@@ -40,8 +40,8 @@
 #include <string_view>
 #include <vector>
 
-#include "driving/monitor/evaluation.h"
 #include "driving/io/fdr_file.h"
+#include "driving/monitor/evaluation.h"
 #include "driving/report/casestudy_report.h"
 #include "driving/report/render.h"
 #include "metrics/failure_sets.h"
@@ -101,9 +101,9 @@ struct DatasetReportInputs {
   /// Runtime-monitor evaluations (`report --monitor`), one section each
   /// (driving/report/monitor_section.h) [monitor-1, ...].
   std::vector<MonitorEvaluation> monitors;
-  std::optional<FdrFile> fdr;         ///< the calibrated failure set, when given
-  std::string fdr_path;               ///< its file (shown)
-  std::string explain_section;        ///< RenderExplainSection's HTML, "" for none
+  std::optional<FdrFile> fdr;   ///< the calibrated failure set, when given
+  std::string fdr_path;         ///< its file (shown)
+  std::string explain_section;  ///< RenderExplainSection's HTML, "" for none
 };
 
 /// A further figure to read from a file: its caption (empty: the file's
