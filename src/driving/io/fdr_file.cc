@@ -102,10 +102,7 @@ FdrFile ParseFdrFileCsv(std::string_view text, const std::string& source) {
   std::size_t line_number = 0;
   bool header = false;
   while (!text.empty()) {
-    const std::size_t nl = text.find('\n');
-    std::string_view line = text.substr(0, nl);
-    text.remove_prefix(nl == std::string_view::npos ? text.size() : nl + 1);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::string_view line = PopLine(&text);
     ++line_number;
     const std::string where = fmt::format("{}:{}", source, line_number);
     if (line_number == 1) {

@@ -220,10 +220,7 @@ LongTable FromCsv(std::string_view text, const std::string& source, bool steps) 
   std::size_t expected_fields = 0;
   const std::vector<std::string> keys = t.key_names();
   while (!text.empty()) {
-    const std::size_t nl = text.find('\n');
-    std::string_view line = text.substr(0, nl);
-    text.remove_prefix(nl == std::string_view::npos ? text.size() : nl + 1);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::string_view line = PopLine(&text);
     ++line_number;
     const std::string where = fmt::format("{}:{}", source, line_number);
     if (line_number == 1) {
@@ -457,6 +454,14 @@ std::string CsvQuoted(const std::string& field) { return CsvField(field); }
 std::vector<std::string> SplitCsvLine(std::string_view line, const std::string& where) {
   return SplitCsv(line, where);
 }
+std::string_view PopLine(std::string_view* text) {
+  const std::size_t nl = text->find('\n');
+  std::string_view line = text->substr(0, nl);
+  text->remove_prefix(nl == std::string_view::npos ? text->size() : nl + 1);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
 std::vector<std::pair<std::string, std::string>> ParseHeaderParams(std::string_view line,
                                                                    std::string_view format,
                                                                    const std::string& where,

@@ -67,6 +67,9 @@ namespace hindsight {
 /// an unterminated quote).
 std::string CsvQuoted(const std::string& field);
 std::vector<std::string> SplitCsvLine(std::string_view line, const std::string& where);
+/// Removes the first line from `text` and returns it without its '\n' and a
+/// trailing '\r' (CRLF files); the whole of `text` when it has no '\n'.
+std::string_view PopLine(std::string_view* text);
 /// Shortest round-trip form of a double.
 std::string ShortestDouble(double v);
 /// The parameters of a first line "# <format> key=value key=value ...", in
